@@ -1,0 +1,66 @@
+#include "astar.hpp"
+
+#include <algorithm>
+#include <vector>
+
+namespace rotornav {
+
+void bfs_steps(const std::uint8_t* blocked, int rows, int cols, int r0, int c0, bool eight,
+               std::int32_t* dist) {
+  const std::size_t n = static_cast<std::size_t>(rows) * cols;
+  std::fill(dist, dist + n, -1);
+  if (r0 < 0 || c0 < 0 || r0 >= rows || c0 >= cols) return;
+  const std::size_t s = static_cast<std::size_t>(r0) * cols + c0;
+  if (blocked[s]) return;
+  auto free_at = [&](int r, int c) {
+    return r >= 0 && c >= 0 && r < rows && c < cols && !blocked[static_cast<std::size_t>(r) * cols + c];
+  };
+  static const int dr[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+  static const int dc[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  std::vector<std::uint32_t> queue;
+  queue.reserve(1024);
+  queue.push_back(static_cast<std::uint32_t>(s));
+  dist[s] = 0;
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const int r = static_cast<int>(queue[head] / cols), c = static_cast<int>(queue[head] % cols);
+    const std::int32_t d = dist[queue[head]] + 1;
+    for (int k = 0; k < (eight ? 8 : 4); ++k) {
+      const int rr = r + dr[k], cc = c + dc[k];
+      if (!free_at(rr, cc)) continue;
+      if (k >= 4 && !(free_at(r + dr[k], c) && free_at(r, c + dc[k]))) continue;  // no corner cutting
+      const std::size_t q = static_cast<std::size_t>(rr) * cols + cc;
+      if (dist[q] >= 0) continue;
+      dist[q] = d;
+      queue.push_back(static_cast<std::uint32_t>(q));
+    }
+  }
+}
+
+int label_regions(const std::uint8_t* blocked, int rows, int cols, std::int32_t* labels) {
+  const std::size_t n = static_cast<std::size_t>(rows) * cols;
+  std::fill(labels, labels + n, -1);
+  std::vector<std::uint32_t> stack;
+  int next = 0;
+  for (std::size_t s = 0; s < n; ++s) {
+    if (blocked[s] || labels[s] >= 0) continue;
+    labels[s] = next;
+    stack.push_back(static_cast<std::uint32_t>(s));
+    while (!stack.empty()) {
+      const std::uint32_t q = stack.back();
+      stack.pop_back();
+      const int r = static_cast<int>(q / cols), c = static_cast<int>(q % cols);
+      const int nr[4] = {r + 1, r - 1, r, r}, nc[4] = {c, c, c + 1, c - 1};
+      for (int k = 0; k < 4; ++k) {
+        if (nr[k] < 0 || nc[k] < 0 || nr[k] >= rows || nc[k] >= cols) continue;
+        const std::size_t p = static_cast<std::size_t>(nr[k]) * cols + nc[k];
+        if (blocked[p] || labels[p] >= 0) continue;
+        labels[p] = next;
+        stack.push_back(static_cast<std::uint32_t>(p));
+      }
+    }
+    ++next;
+  }
+  return next;
+}
+
+}  // namespace rotornav

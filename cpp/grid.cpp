@@ -1,0 +1,234 @@
+#include "grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace rotornav {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+inline std::int64_t floor_div(std::int64_t a, std::int64_t b) {
+  const std::int64_t q = a / b;
+  return (a % b != 0 && ((a < 0) != (b < 0))) ? q - 1 : q;
+}
+
+inline std::int64_t cell_of(double v, double cell) {
+  return static_cast<std::int64_t>(std::floor(v / cell));
+}
+
+}  // namespace
+
+HitGrid::HitGrid(double cell_m) : cell_(cell_m) {
+  if (!(cell_m > 0.0) || !std::isfinite(cell_m))
+    throw std::invalid_argument("grid cell size must be a positive number of metres");
+}
+
+HitGrid::HitGrid(const HitGrid& o)
+    : cell_(o.cell_), tx0_(o.tx0_), ty0_(o.ty0_), tnx_(o.tnx_), tny_(o.tny_), tiles_(o.tiles_.size()),
+      any_hit_(o.any_hit_), min_ix_(o.min_ix_), min_iy_(o.min_iy_), max_ix_(o.max_ix_), max_iy_(o.max_iy_) {
+  for (std::size_t k = 0; k < tiles_.size(); ++k)
+    if (o.tiles_[k]) tiles_[k] = std::make_unique<Tile>(*o.tiles_[k]);
+}
+
+HitGrid& HitGrid::operator=(const HitGrid& o) {
+  if (this != &o) *this = HitGrid(o);
+  return *this;
+}
+
+const HitGrid::Tile* HitGrid::tile(std::int64_t tx, std::int64_t ty) const {
+  const std::int64_t i = tx - tx0_, j = ty - ty0_;
+  if (i < 0 || j < 0 || i >= tnx_ || j >= tny_) return nullptr;
+  return tiles_[static_cast<std::size_t>(j * tnx_ + i)].get();
+}
+
+void HitGrid::grow_to(std::int64_t tx, std::int64_t ty) {
+  if (tnx_ == 0) {
+    // First hit: a table of 8 x 8 tiles around it.
+    tx0_ = tx - 4;
+    ty0_ = ty - 4;
+    tnx_ = tny_ = 8;
+    tiles_.resize(64);
+    return;
+  }
+  // Grow by at least half the current size on the side that overflows: amortised O(1).
+  std::int64_t nx0 = tx0_, ny0 = ty0_, nx1 = tx0_ + tnx_, ny1 = ty0_ + tny_;
+  if (tx < nx0) nx0 = std::min(tx, nx0 - std::max<std::int64_t>(4, tnx_ / 2));
+  if (tx >= nx1) nx1 = std::max(tx + 1, nx1 + std::max<std::int64_t>(4, tnx_ / 2));
+  if (ty < ny0) ny0 = std::min(ty, ny0 - std::max<std::int64_t>(4, tny_ / 2));
+  if (ty >= ny1) ny1 = std::max(ty + 1, ny1 + std::max<std::int64_t>(4, tny_ / 2));
+  const std::int64_t mx = nx1 - nx0, my = ny1 - ny0;
+  std::vector<std::unique_ptr<Tile>> fresh(static_cast<std::size_t>(mx * my));
+  for (std::int64_t j = 0; j < tny_; ++j)
+    for (std::int64_t i = 0; i < tnx_; ++i)
+      fresh[static_cast<std::size_t>((j + ty0_ - ny0) * mx + (i + tx0_ - nx0))] =
+          std::move(tiles_[static_cast<std::size_t>(j * tnx_ + i)]);
+  tiles_ = std::move(fresh);
+  tx0_ = nx0;
+  ty0_ = ny0;
+  tnx_ = mx;
+  tny_ = my;
+}
+
+HitGrid::Tile& HitGrid::tile_for_write(std::int64_t tx, std::int64_t ty) {
+  if (tx < tx0_ || ty < ty0_ || tx >= tx0_ + tnx_ || ty >= ty0_ + tny_ || tnx_ == 0) grow_to(tx, ty);
+  auto& slot = tiles_[static_cast<std::size_t>((ty - ty0_) * tnx_ + (tx - tx0_))];
+  if (!slot) slot = std::make_unique<Tile>();
+  return *slot;
+}
+
+std::uint16_t HitGrid::count(std::int64_t ix, std::int64_t iy) const {
+  const Tile* t = tile(floor_div(ix, kTile), floor_div(iy, kTile));
+  if (t == nullptr) return 0;
+  const std::int64_t lx = ix - floor_div(ix, kTile) * kTile, ly = iy - floor_div(iy, kTile) * kTile;
+  return t->c[ly * kTile + lx];
+}
+
+void HitGrid::add_hits(std::int64_t ix, std::int64_t iy, std::uint32_t n) {
+  if (n == 0) return;
+  const std::int64_t tx = floor_div(ix, kTile), ty = floor_div(iy, kTile);
+  Tile& t = tile_for_write(tx, ty);
+  std::uint16_t& c = t.c[(iy - ty * kTile) * kTile + (ix - tx * kTile)];
+  c = static_cast<std::uint16_t>(std::min<std::uint32_t>(kMaxCount, c + n));
+  t.max = std::max(t.max, c);
+  if (!any_hit_) {
+    min_ix_ = max_ix_ = ix;
+    min_iy_ = max_iy_ = iy;
+    any_hit_ = true;
+  } else {
+    min_ix_ = std::min(min_ix_, ix);
+    max_ix_ = std::max(max_ix_, ix);
+    min_iy_ = std::min(min_iy_, iy);
+    max_iy_ = std::max(max_iy_, iy);
+  }
+}
+
+std::size_t HitGrid::integrate(double x, double y, double psi, double angle_min, double increment,
+                               const double* ranges, std::size_t n, double range_min,
+                               double range_max) {
+  std::size_t added = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = ranges[i];
+    if (!std::isfinite(r) || r < range_min || r > range_max) continue;
+    const double a = psi + angle_min + static_cast<double>(i) * increment;
+    add_hits(cell_of(x + r * std::cos(a), cell_), cell_of(y + r * std::sin(a), cell_), 1);
+    ++added;
+  }
+  return added;
+}
+
+double HitGrid::cast_one(double ox, double oy, double dx, double dy, double max_range_m,
+                         std::uint16_t threshold) const {
+  if (tnx_ == 0 || !(max_range_m > 0.0)) return kInf;
+  const double L = cell_ * kTile;  // tile side in m
+  // Clip the ray to the tile table.
+  double t0 = 0.0, t1 = max_range_m;
+  const double lo[2] = {tx0_ * L, ty0_ * L}, hi[2] = {(tx0_ + tnx_) * L, (ty0_ + tny_) * L};
+  const double o[2] = {ox, oy}, d[2] = {dx, dy};
+  for (int a = 0; a < 2; ++a) {
+    if (d[a] == 0.0) {
+      if (o[a] < lo[a] || o[a] >= hi[a]) return kInf;
+    } else {
+      double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+    }
+  }
+  if (t0 > t1) return kInf;
+
+  const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+  // Next boundary crossing at spacing `size` from cell index i along one axis.
+  auto first_cross = [](double o, double d, std::int64_t i, double size) {
+    return d > 0 ? ((i + 1) * size - o) / d : d < 0 ? (i * size - o) / d : kInf;
+  };
+
+  // Outer walk over tiles; inside a tile whose largest count reaches the threshold, an
+  // inner walk over its cells. Empty tiles (most of free space) cost one step each.
+  std::int64_t tx = std::clamp(cell_of(ox + dx * t0, L), tx0_, tx0_ + tnx_ - 1);
+  std::int64_t ty = std::clamp(cell_of(oy + dy * t0, L), ty0_, ty0_ + tny_ - 1);
+  double tmx = first_cross(ox, dx, tx, L), tmy = first_cross(oy, dy, ty, L);
+  const double tdx = dx != 0.0 ? L / std::abs(dx) : kInf, tdy = dy != 0.0 ? L / std::abs(dy) : kInf;
+  double t_enter = t0;
+  while (true) {
+    const double t_exit = std::min({tmx, tmy, t1});
+    const Tile* t = tile(tx, ty);
+    if (t != nullptr && t->max >= threshold) {
+      const double px = ox + dx * t_enter, py = oy + dy * t_enter;
+      const std::int64_t bx = tx * kTile, by = ty * kTile;
+      std::int64_t ix = std::clamp(cell_of(px, cell_), bx, bx + kTile - 1);
+      std::int64_t iy = std::clamp(cell_of(py, cell_), by, by + kTile - 1);
+      double cmx = first_cross(ox, dx, ix, cell_), cmy = first_cross(oy, dy, iy, cell_);
+      const double cdx = dx != 0.0 ? cell_ / std::abs(dx) : kInf, cdy = dy != 0.0 ? cell_ / std::abs(dy) : kInf;
+      while (true) {
+        if (t->c[(iy - by) * kTile + (ix - bx)] >= threshold) {
+          const double foot = ((ix + 0.5) * cell_ - ox) * dx + ((iy + 0.5) * cell_ - oy) * dy;
+          const double r = std::max(foot, 0.0);
+          return r <= max_range_m ? r : kInf;
+        }
+        if (std::min(cmx, cmy) > t_exit) break;
+        if (cmx < cmy) {
+          ix += sx;
+          cmx += cdx;
+          if (ix < bx || ix >= bx + kTile) break;
+        } else {
+          iy += sy;
+          cmy += cdy;
+          if (iy < by || iy >= by + kTile) break;
+        }
+      }
+    }
+    if (t_exit >= t1) break;
+    t_enter = t_exit;
+    if (tmx < tmy) {
+      tx += sx;
+      tmx += tdx;
+      if (tx < tx0_ || tx >= tx0_ + tnx_) break;
+    } else {
+      ty += sy;
+      tmy += tdy;
+      if (ty < ty0_ || ty >= ty0_ + tny_) break;
+    }
+  }
+  return kInf;
+}
+
+void HitGrid::virtual_scan(double x, double y, const double* angles_rad, std::size_t n,
+                           double max_range_m, std::uint16_t threshold, double* out_m) const {
+  if (threshold == 0) throw std::invalid_argument("virtual scan threshold must be at least 1 hit");
+  for (std::size_t i = 0; i < n; ++i)
+    out_m[i] = cast_one(x, y, std::cos(angles_rad[i]), std::sin(angles_rad[i]), max_range_m, threshold);
+}
+
+void HitGrid::window(std::int64_t ix0, std::int64_t iy0, int nx, int ny, std::uint16_t* out) const {
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) out[static_cast<std::size_t>(j) * nx + i] = count(ix0 + i, iy0 + j);
+}
+
+void HitGrid::coarsen(int factor, std::uint16_t threshold, std::int64_t cx0, std::int64_t cy0,
+                      int cnx, int cny, std::uint8_t* out) const {
+  if (factor < 1) throw std::invalid_argument("coarsening factor must be at least 1");
+  if (threshold == 0) throw std::invalid_argument("coarsening threshold must be at least 1 hit");
+  std::fill(out, out + static_cast<std::size_t>(cnx) * cny, 0);
+  for (std::int64_t j = 0; j < tny_; ++j)
+    for (std::int64_t i = 0; i < tnx_; ++i) {
+      const Tile* t = tiles_[static_cast<std::size_t>(j * tnx_ + i)].get();
+      if (t == nullptr || t->max < threshold) continue;
+      const std::int64_t bx = (tx0_ + i) * kTile, by = (ty0_ + j) * kTile;
+      for (int ly = 0; ly < kTile; ++ly)
+        for (int lx = 0; lx < kTile; ++lx) {
+          if (t->c[ly * kTile + lx] < threshold) continue;
+          const std::int64_t cx = floor_div(bx + lx, factor) - cx0, cy = floor_div(by + ly, factor) - cy0;
+          if (cx >= 0 && cy >= 0 && cx < cnx && cy < cny) out[static_cast<std::size_t>(cy) * cnx + cx] = 1;
+        }
+    }
+}
+
+std::size_t HitGrid::allocated_tiles() const {
+  return static_cast<std::size_t>(std::count_if(tiles_.begin(), tiles_.end(), [](const auto& p) { return p != nullptr; }));
+}
+
+}  // namespace rotornav

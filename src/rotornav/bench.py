@@ -1,0 +1,128 @@
+"""`rotornav bench`: timings of the hot paths, as medians over repeated calls.
+
+Each figure times the public Python call a user makes (wrapper included) on a fixed
+scene, so the numbers compare across versions and machines.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import os
+import platform
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from rotornav.geometry import Pose2
+from rotornav.sensors.laser import LaserRangeFinder
+from rotornav.slam.grid import OccupancyGrid
+from rotornav.world.generators import DEFAULT_RADIUS_M, generate
+from rotornav.world.raster import route
+
+
+def machine() -> dict:
+    """What the figures were measured on."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), cpu)
+    except OSError:
+        pass
+    import rotornav
+
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "system": f"{platform.system()} {platform.release()}",
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "rotornav": rotornav.__version__,
+        "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+    }
+
+
+def lap_poses(world, step_m: float = 0.1) -> list[Pose2]:
+    """Poses along a there-and-back route from the world's start to its goal, heading
+    along the route, every ``step_m``."""
+    there = route(world, (world.start.x, world.start.y), world.goal, DEFAULT_RADIUS_M)
+    path = np.vstack((there, there[::-1]))
+    seg = np.hypot(*np.diff(path, axis=0).T)
+    s = np.concatenate(([0.0], np.cumsum(seg)))
+    at = np.arange(0.0, s[-1], step_m)
+    x, y = np.interp(at, s, path[:, 0]), np.interp(at, s, path[:, 1])
+    # Heading from a look-ahead of 0.5 m smooths the raster route's stairs.
+    ahead = np.minimum(np.searchsorted(at, at + 0.5), len(at) - 1)
+    psi = np.arctan2(y[ahead] - y, x[ahead] - x)
+    return [Pose2(float(a), float(b), float(c)) for a, b, c in zip(x, y, psi)]
+
+
+def _time_calls(fn: Callable[[int], object], runs: int) -> dict:
+    """Times ``fn(i)`` for i in range(runs); milliseconds per call."""
+    fn(0)  # warm-up: first-touch allocations and caches
+    t = np.empty(runs)
+    for i in range(runs):
+        t0 = time.perf_counter_ns()
+        fn(i)
+        t[i] = (time.perf_counter_ns() - t0) / 1e6
+    return {"median": float(np.median(t)), "p10": float(np.percentile(t, 10)),
+            "p90": float(np.percentile(t, 90)), "runs": runs}
+
+
+def _scene():
+    """The office world, a Hokuyo, a lap around the world and the grid mapped along it."""
+    world = generate("office", 0)
+    laser = LaserRangeFinder()
+    poses = lap_poses(world)
+    rng = np.random.default_rng(0)
+    scans = [laser.scan(world, p, rng) for p in poses]
+    grid = OccupancyGrid()
+    for scan, pose in zip(scans, poses):
+        grid.integrate(scan, pose)
+    return world, laser, poses, scans, grid
+
+
+def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str], None] | None = None) -> dict:
+    """Runs the benchmarks and returns {"machine", "figures" (name: median ms), "details"}."""
+    if runs < 1:
+        raise ValueError(f"runs must be at least 1, got {runs}")
+    world, laser, poses, scans, grid = _scene()
+    rng = np.random.default_rng(1)
+    n = len(poses)
+    cases: dict[str, Callable[[int], object]] = {
+        # One 1081-beam scan with noise in the office world.
+        "laser_scan_ms": lambda i: laser.scan(world, poses[i % n], rng),
+        # One 1081-beam virtual scan of the 10 mm grid mapped over the lap.
+        "virtual_scan_ms": lambda i: grid.virtual_scan(poses[i % n], laser.angles, laser.settings.range_max_m),
+        # Adding one 1081-beam scan to that grid.
+        "grid_integrate_ms": lambda i: grid.integrate(scans[i % n], poses[i % n]),
+    }
+    unknown = sorted(set(only or []) - set(cases))
+    if unknown:
+        raise ValueError(f"unknown benchmark(s) {', '.join(unknown)}; choose from {', '.join(cases)}")
+    details = {}
+    for name, fn in cases.items():
+        if only and name not in only:
+            continue
+        if progress:
+            progress(name)
+        details[name] = _time_calls(fn, runs)
+    return {
+        "machine": machine(),
+        "scene": {"world": world.name, "lap_poses": n, "beams": len(laser.angles), "grid_cell_m": grid.cell_m},
+        "figures": {k: round(v["median"], 5) for k, v in details.items()},
+        "details": details,
+    }
+
+
+def format_table(result: dict) -> str:
+    """The figures as a small text table."""
+    lines = [f"{'figure':<22}{'median':>10}{'p10':>10}{'p90':>10}{'runs':>7}"]
+    for name, d in result["details"].items():
+        lines.append(f"{name:<22}{d['median']:>10.4f}{d['p10']:>10.4f}{d['p90']:>10.4f}{d['runs']:>7}")
+    m = result["machine"]
+    lines.append(f"on {m['cpu']} ({m['cores']} cores), Python {m['python']}, rotornav {m['rotornav']}")
+    return "\n".join(lines)
+
+
+__all__ = ["format_table", "lap_poses", "machine", "run"]

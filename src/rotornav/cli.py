@@ -1,0 +1,156 @@
+"""The `rotornav` command."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from rotornav.config import WORLD_KINDS, ConfigError, Settings, load_settings, settings_from_dict
+from rotornav.files import write_text_atomic
+
+app = typer.Typer(
+    help=(
+        "rotornav: a rotary-wing MAV flies itself to a target inside an unknown building, "
+        "with one 2D laser as its only sensor. Each command below has its own --help."
+    ),
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+class UserError(Exception):
+    """Bad input from the user: printed as one clear line, exit status 2."""
+
+
+def _fail(message: str) -> None:
+    typer.secho(f"error: {message}", fg=typer.colors.RED, err=True)
+    raise typer.Exit(2)
+
+
+def _settings(config: Optional[Path], **overrides) -> Settings:
+    """Settings from --config (or the defaults) with the command's options over them;
+    ``overrides`` maps "section.name" (spelt section__name) to a value, None meaning unset."""
+    try:
+        settings = load_settings(config)
+        given = {k: v for k, v in overrides.items() if v is not None}
+        if not given:
+            return settings
+        data = settings.model_dump()
+        for key, value in given.items():
+            section, name = key.split("__")
+            data[section][name] = value
+        return settings_from_dict(data, "the command line")
+    except ConfigError as error:
+        _fail(str(error))
+
+
+def _version(value: bool) -> None:
+    if value:
+        import rotornav
+
+        typer.echo(f"rotornav {rotornav.__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def main(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version and exit."),
+) -> None:
+    """rotornav command line."""
+
+
+@app.command()
+def config(
+    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file to validate and print merged with the defaults."),
+    plain: bool = typer.Option(False, "--plain", help="Plain YAML without the explanatory comments."),
+) -> None:
+    """Print every setting as YAML (the defaults, or a file's settings over them).
+
+    Save the output, edit it, and pass it to any command with --config FILE.
+    """
+    typer.echo(_settings(config).to_yaml(comments=not plain), nl=False)
+
+
+def resolve_world(spec: str, world_seed: int, settings: Settings):
+    """A world from a generator kind or a map file path; map files get default endpoints."""
+    from rotornav.world import MapFileError, default_endpoints, generate, load
+
+    radius = settings.vehicle.radius_m
+    try:
+        if spec in WORLD_KINDS:
+            return generate(spec, world_seed, radius)
+        path = Path(spec)
+        if not path.exists():
+            raise UserError(f"'{spec}' is neither a world kind ({', '.join(WORLD_KINDS)}) nor an existing map file")
+        world = load(path, settings.world.movingai_cell_m)
+        start, goal = default_endpoints(world, radius)
+        return world.with_endpoints(start, goal)
+    except (MapFileError, ValueError) as error:
+        raise UserError(str(error)) from None
+
+
+@app.command()
+def world(
+    source: str = typer.Argument(..., metavar="KIND|PATH", help=f"A generator ({', '.join(WORLD_KINDS)}) or a map file (map_server .yaml, Moving AI .map)."),
+    world_seed: int = typer.Option(0, "--world-seed", min=0, help="Seed of the generator.", rich_help_panel="World"),
+    cell_m: Optional[float] = typer.Option(None, "--cell-m", help="Cell size of a Moving AI map, m [settings: world.movingai_cell_m].", rich_help_panel="World"),
+    resolution_m: Optional[float] = typer.Option(None, "--resolution", help="Pixel size of world.pgm, m [settings: world.map_resolution_m].", rich_help_panel="Output"),
+    out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
+    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file.", rich_help_panel="Settings"),
+) -> None:
+    """Build a world (generate or load it) and write its map and picture.
+
+    Writes world.yaml + world.pgm (ROS map_server), world.png (walls, start and goal)
+    and config.yaml. A map file gets a default start and goal: two far-apart points of
+    its largest free region.
+    """
+    from rotornav.io.runs import make_run_dir
+    from rotornav.viz import plot_world
+    from rotornav.world import write_world_map
+
+    settings = _settings(config, world__movingai_cell_m=cell_m, world__map_resolution_m=resolution_m)
+    try:
+        w = resolve_world(source, world_seed, settings)
+        folder = make_run_dir(out, f"world_{w.name}")
+        write_world_map(w, folder / "world.yaml", settings.world.map_resolution_m)
+    except (UserError, ValueError) as error:
+        _fail(str(error))
+    plot_world(w, folder / "world.png", settings.vehicle.radius_m)
+    write_text_atomic(folder / "config.yaml", settings.to_yaml())
+    xmin, ymin, xmax, ymax = w.bounds
+    typer.echo(f"world     {w.name}: {len(w)} wall segments, {xmax - xmin:.2f} x {ymax - ymin:.2f} m")
+    typer.echo(f"start     x={w.start.x:.2f} y={w.start.y:.2f} psi={math.degrees(w.start.psi):.1f} deg")
+    typer.echo(f"goal      x={w.goal[0]:.2f} y={w.goal[1]:.2f}")
+    for name in ("world.yaml", "world.pgm", "world.png", "config.yaml"):
+        typer.echo(f"wrote     {folder / name}")
+
+
+@app.command()
+def bench(
+    json_path: Optional[Path] = typer.Option(None, "--json", help="Also write the figures as JSON to this file."),
+    runs: int = typer.Option(500, "--runs", min=1, help="Timed calls per figure (the median is reported)."),
+    only: Optional[list[str]] = typer.Option(None, "--only", help="Run only this figure (repeatable)."),
+) -> None:
+    """Time the hot paths (laser scan, virtual scan, grid update) and report medians in ms."""
+    from rotornav import bench as benchmarks
+
+    try:
+        result = benchmarks.run(runs, only, progress=lambda name: typer.echo(f"timing {name} ...", err=True))
+    except ValueError as error:
+        _fail(str(error))
+    typer.echo(benchmarks.format_table(result))
+    text = json.dumps(result, indent=2)
+    if json_path is not None:
+        write_text_atomic(json_path, text + "\n")
+        typer.echo(f"wrote {json_path}")
+    else:
+        typer.echo(text)
+
+
+if __name__ == "__main__":
+    app()

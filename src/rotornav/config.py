@@ -1,0 +1,170 @@
+"""Every setting of rotornav as pydantic models; the defaults are the seed paper's setup.
+
+Load a YAML file with :func:`load_settings`, print the defaults with ``rotornav config``.
+A wrong value is refused with a :class:`ConfigError` naming the setting, the value and
+what is allowed.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+WorldKind = Literal["office", "maze", "warehouse", "pillars", "dead-end"]
+WORLD_KINDS: tuple[str, ...] = ("office", "maze", "warehouse", "pillars", "dead-end")
+
+
+class ConfigError(ValueError):
+    """A setting was refused; the message names the setting, its value and what is allowed."""
+
+
+class _Settings(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+class LaserSettings(_Settings):
+    """The 2D laser range finder; defaults: Hokuyo UTM-30LX as in the paper's setup."""
+
+    range_min_m: float = Field(0.1, gt=0, description="closest range the sensor reports, m")
+    range_max_m: float = Field(30.0, gt=0, le=1000, description="farthest range the sensor reports, m")
+    fov_deg: float = Field(270.0, gt=0, le=360, description="field of view, centred on the body x axis, deg")
+    increment_deg: float = Field(0.25, gt=0, le=10, description="angle between consecutive beams, deg")
+    rate_hz: float = Field(40.0, gt=0, le=1000, description="scans per second")
+    range_noise: float = Field(0.015, ge=0, le=0.5, description="range noise, one sigma, as a fraction of the range (paper: 1.5 %)")
+    dropout: float = Field(0.0, ge=0, lt=1, description="probability that a beam reads NaN, to simulate faults")
+
+    @model_validator(mode="after")
+    def _check_ranges(self) -> LaserSettings:
+        if self.range_min_m >= self.range_max_m:
+            raise ValueError(
+                f"range_min_m ({self.range_min_m}) must be below range_max_m ({self.range_max_m})"
+            )
+        if self.fov_deg / self.increment_deg > 100000:
+            raise ValueError(
+                f"fov_deg / increment_deg = {self.fov_deg / self.increment_deg:.0f} beams; at most 100000 allowed"
+            )
+        return self
+
+    @property
+    def n_beams(self) -> int:
+        """Beams per scan: both ends of the field of view are included, unless it is a full turn."""
+        steps = round(self.fov_deg / self.increment_deg)
+        return steps if self.fov_deg >= 360.0 else steps + 1
+
+    @property
+    def angle_min_rad(self) -> float:
+        """Angle of the first beam from the body x axis, rad (counter-clockwise positive)."""
+        return -math.radians(self.fov_deg) / 2.0
+
+    @property
+    def increment_rad(self) -> float:
+        return math.radians(self.increment_deg)
+
+
+class GridSettings(_Settings):
+    """The SLAM occupancy grid of hit counts."""
+
+    cell_m: float = Field(0.01, ge=0.001, le=1.0, description="side of a grid cell, m (paper: 10 mm)")
+    hit_threshold: int = Field(1, ge=1, le=65535, description="hits a cell needs to count as an obstacle in virtual scans and coarse grids")
+
+
+class VehicleSettings(_Settings):
+    """Outer dimensions of the vehicle; defaults: Blade SR as in the paper's setup."""
+
+    main_rotor_diameter_m: float = Field(0.552, gt=0, le=20, description="main rotor diameter, m (Blade SR)")
+    tail_rotor_diameter_m: float = Field(0.082, gt=0, le=5, description="tail rotor diameter, m (Blade SR)")
+    mass_kg: float = Field(0.340, gt=0, le=10000, description="take-off mass, kg (Blade SR)")
+    length_m: float = Field(0.485, gt=0, le=30, description="fuselage length, m (Blade SR)")
+
+    @property
+    def radius_m(self) -> float:
+        """Radius of the disc that stands for the vehicle in collision checks: the main rotor's."""
+        return self.main_rotor_diameter_m / 2.0
+
+
+class WorldSettings(_Settings):
+    """Where the flight happens: a generated building or a map file."""
+
+    kind: WorldKind = Field("office", description="generator: office, maze, warehouse, pillars or dead-end")
+    seed: int = Field(0, ge=0, description="generator seed; one seed gives one building, bit for bit")
+    movingai_cell_m: float = Field(0.5, gt=0, le=100, description="side of a Moving AI .map cell, m")
+    map_resolution_m: float = Field(0.05, ge=0.001, le=10, description="pixel size of written map images, m")
+
+
+class Settings(_Settings):
+    """All settings of a run."""
+
+    laser: LaserSettings = Field(default_factory=LaserSettings)
+    grid: GridSettings = Field(default_factory=GridSettings)
+    vehicle: VehicleSettings = Field(default_factory=VehicleSettings)
+    world: WorldSettings = Field(default_factory=WorldSettings)
+
+    def to_yaml(self, comments: bool = True) -> str:
+        """The settings as YAML, each value followed by its description when ``comments``."""
+        if not comments:
+            return yaml.safe_dump(self.model_dump(), sort_keys=False)
+        return "".join(_yaml_lines(self, 0))
+
+
+def _yaml_lines(model: BaseModel, depth: int):
+    pad = "  " * depth
+    for name, field in type(model).model_fields.items():
+        value = getattr(model, name)
+        if isinstance(value, BaseModel):
+            doc = (type(value).__doc__ or "").strip().splitlines()[0]
+            yield f"{pad}{name}:  # {doc}\n"
+            yield from _yaml_lines(value, depth + 1)
+        else:
+            text = yaml.safe_dump(value, default_flow_style=True).strip()
+            if text.endswith("\n..."):
+                text = text[: -len("\n...")]
+            text = text.removesuffix("...").strip()
+            note = f"  # {field.description}" if field.description else ""
+            yield f"{pad}{name}: {text}{note}\n"
+
+
+def format_validation_error(error: ValidationError, source: str | None = None) -> str:
+    """One line per refused setting: where, the dotted name, the value and what is allowed."""
+    lines = []
+    for item in error.errors():
+        name = ".".join(str(p) for p in item["loc"]) or "(settings)"
+        value = item.get("input")
+        shown = "" if isinstance(value, dict) else f" = {value!r}"
+        message = item["msg"].removeprefix("Value error, ")
+        lines.append(f"{name}{shown}: {message}")
+    head = f"invalid settings in {source}" if source else "invalid settings"
+    return head + ":\n  " + "\n  ".join(lines)
+
+
+def settings_from_dict(data: dict[str, Any], source: str | None = None) -> Settings:
+    """Validates a nested dict of settings; missing ones take their defaults."""
+    try:
+        return Settings.model_validate(data)
+    except ValidationError as error:
+        raise ConfigError(format_validation_error(error, source)) from None
+
+
+def load_settings(path: str | Path | None = None) -> Settings:
+    """Settings from a YAML file, or the defaults when ``path`` is None."""
+    if path is None:
+        return Settings()
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise ConfigError(f"cannot read settings file {path}: {error.strerror}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
+        raise ConfigError(f"{where}: not valid YAML ({getattr(error, 'problem', error)})") from None
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping of settings at the top level, got {type(data).__name__}")
+    return settings_from_dict(data, str(path))

@@ -1,0 +1,1 @@
+"""Files of runs and of other tools: run folders, logs, trajectories."""

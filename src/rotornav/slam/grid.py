@@ -1,0 +1,151 @@
+"""The paper's occupancy grid: hit counts per cell, growing with the explored space."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rotornav import _core
+from rotornav.config import GridSettings
+from rotornav.geometry import Pose2
+from rotornav.sensors.laser import LaserScan
+from rotornav.world.map_server import write_map
+
+
+@dataclass(frozen=True)
+class CoarseGrid:
+    """Blocked / free cells for A*. ``blocked[row, col]``, row 0 at the lowest y; cell
+    (row, col) covers x in [x0 + col * cell_m, x0 + (col + 1) * cell_m), y likewise."""
+
+    blocked: np.ndarray
+    x0: float
+    y0: float
+    cell_m: float
+
+    def cell_of(self, x: float, y: float) -> tuple[int, int]:
+        """(row, col) of the cell holding point (x, y) in m (it may lie outside the array)."""
+        return int(math.floor((y - self.y0) / self.cell_m)), int(math.floor((x - self.x0) / self.cell_m))
+
+    def center(self, row, col):
+        """Centre (x, y) of cell (row, col), m."""
+        return self.x0 + (np.asarray(col) + 0.5) * self.cell_m, self.y0 + (np.asarray(row) + 0.5) * self.cell_m
+
+
+class OccupancyGrid:
+    """Square cells of ``cell_m`` holding laser hit counts (saturating at 65535).
+
+    The grid is aligned to the global origin: cell (ix, iy) covers
+    [ix * cell_m, (ix + 1) * cell_m) in x, likewise in y. It has no fixed extent: storage
+    is added as hits arrive in unseen space. A cell is an obstacle once its count reaches
+    ``hit_threshold``.
+    """
+
+    def __init__(self, settings: GridSettings | None = None, **fields) -> None:
+        if settings is not None and fields:
+            raise TypeError("pass either a GridSettings or its fields, not both")
+        self.settings = settings if settings is not None else GridSettings(**fields)
+        self._grid = _core.HitGrid(self.settings.cell_m)
+
+    @property
+    def cell_m(self) -> float:
+        return self.settings.cell_m
+
+    @property
+    def hit_threshold(self) -> int:
+        return self.settings.hit_threshold
+
+    def _threshold(self, threshold: int | None) -> int:
+        t = self.settings.hit_threshold if threshold is None else int(threshold)
+        if not 1 <= t <= 65535:
+            raise ValueError(f"hit threshold must lie in 1..65535, got {t}")
+        return t
+
+    def integrate(self, scan: LaserScan, pose: Pose2) -> int:
+        """Adds one hit at the end point of each valid beam of ``scan`` taken at ``pose``
+        (global frame). Returns the number of hits added."""
+        return self._grid.integrate(
+            pose.x, pose.y, pose.psi, scan.angle_min, scan.angle_increment,
+            scan.ranges, scan.range_min, scan.range_max,
+        )
+
+    def virtual_scan(self, pose: Pose2, angles_rad, max_range_m: float, threshold: int | None = None) -> np.ndarray:
+        """Ranges from ``pose`` along ``angles_rad`` (sensor frame, relative to pose.psi) to
+        the first cell whose count reaches the threshold: the distance along the ray to the
+        foot of that cell's centre, m; +inf where none lies within ``max_range_m``."""
+        angles = pose.psi + np.ascontiguousarray(angles_rad, dtype=np.float64).ravel()
+        return self._grid.virtual_scan(pose.x, pose.y, angles, float(max_range_m), self._threshold(threshold))
+
+    def cell_of(self, x: float, y: float) -> tuple[int, int]:
+        """(ix, iy) of the cell holding point (x, y)."""
+        return math.floor(x / self.cell_m), math.floor(y / self.cell_m)
+
+    def hit_count(self, x: float, y: float) -> int:
+        """Hits of the cell holding point (x, y) in m."""
+        return self._grid.count(*self.cell_of(x, y))
+
+    def add_hits(self, x: float, y: float, n: int = 1) -> None:
+        """Adds ``n`` hits to the cell holding point (x, y)."""
+        self._grid.add_hits(*self.cell_of(x, y), int(n))
+
+    @property
+    def empty(self) -> bool:
+        return self._grid.empty
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float] | None:
+        """(xmin, ymin, xmax, ymax) in m of the cells hit so far; None before the first hit."""
+        if self._grid.empty:
+            return None
+        ix0, iy0, ix1, iy1 = self._grid.cell_bounds
+        c = self.cell_m
+        return (ix0 * c, iy0 * c, (ix1 + 1) * c, (iy1 + 1) * c)
+
+    def counts(self, bounds: tuple[float, float, float, float] | None = None) -> tuple[np.ndarray, float, float]:
+        """Hit counts over ``bounds`` (default: every cell hit), as (counts, x0, y0):
+        ``counts[row, col]`` (uint16, row 0 at the lowest y) of the cell whose lower-left
+        corner is (x0 + col * cell_m, y0 + row * cell_m)."""
+        ix0, iy0, nx, ny = self._window(bounds, 1)
+        return self._grid.window(ix0, iy0, nx, ny), ix0 * self.cell_m, iy0 * self.cell_m
+
+    def _window(self, bounds, factor: int) -> tuple[int, int, int, int]:
+        """Window (first index, count) in cells of ``factor`` x the grid's, covering bounds."""
+        if bounds is None:
+            bounds = self.bounds or (0.0, 0.0, self.cell_m, self.cell_m)
+        xmin, ymin, xmax, ymax = bounds
+        if not (xmax > xmin and ymax > ymin):
+            raise ValueError(f"bounds must have xmax > xmin and ymax > ymin, got {bounds}")
+        size = self.cell_m * factor
+        # A small tolerance keeps bounds that sit on a cell edge from adding a cell.
+        i0, j0 = math.floor(xmin / size + 1e-9), math.floor(ymin / size + 1e-9)
+        i1, j1 = math.ceil(xmax / size - 1e-9), math.ceil(ymax / size - 1e-9)
+        if (i1 - i0) * (j1 - j0) > 500_000_000:
+            raise ValueError(f"window of {i1 - i0} x {j1 - j0} cells is too large")
+        return i0, j0, max(1, i1 - i0), max(1, j1 - j0)
+
+    def _factor(self, cell_m: float) -> int:
+        factor = round(cell_m / self.cell_m)
+        if factor < 1 or abs(factor * self.cell_m - cell_m) > 1e-6 * cell_m:
+            raise ValueError(
+                f"cell size {cell_m} m must be a whole multiple of the grid's {self.cell_m} m cells"
+            )
+        return factor
+
+    def coarsen(self, cell_m: float, bounds=None, threshold: int | None = None) -> CoarseGrid:
+        """Blocked / free grid of ``cell_m`` cells (a whole multiple of the grid's) over
+        ``bounds`` (default: every cell hit): a coarse cell is blocked when one of its fine
+        cells reaches the threshold. Cells never hit count as free (plan optimistically)."""
+        factor = self._factor(cell_m)
+        i0, j0, nx, ny = self._window(bounds, factor)
+        blocked = self._grid.coarsen(factor, self._threshold(threshold), i0, j0, nx, ny).astype(bool)
+        return CoarseGrid(blocked, i0 * factor * self.cell_m, j0 * factor * self.cell_m, factor * self.cell_m)
+
+    def write_map(self, yaml_path: str | Path, resolution_m: float | None = None, threshold: int | None = None) -> Path:
+        """Writes the obstacles as map_server YAML + PGM at ``resolution_m`` (a whole
+        multiple of the cell; default the cell). Cells with no hits are written unknown:
+        the grid holds hits only, not free space."""
+        coarse = self.coarsen(resolution_m or self.cell_m, None, threshold)
+        known = coarse.blocked  # only hits are known
+        return write_map(yaml_path, coarse.blocked, coarse.cell_m, (coarse.x0, coarse.y0), known=known)

@@ -1,0 +1,26 @@
+"""The true building: walls, generators of indoor places, map-file loaders and writers."""
+
+from rotornav.world.generators import DEFAULT_RADIUS_M, GENERATORS, generate
+from rotornav.world.loaders import load, walls_from_occupancy, world_raster, write_world_map
+from rotornav.world.map_server import MapFileError, read_map, write_map
+from rotornav.world.raster import FreeRaster, connected, default_endpoints, free_raster, route
+from rotornav.world.world import World
+
+__all__ = [
+    "DEFAULT_RADIUS_M",
+    "GENERATORS",
+    "FreeRaster",
+    "MapFileError",
+    "World",
+    "connected",
+    "default_endpoints",
+    "free_raster",
+    "generate",
+    "load",
+    "read_map",
+    "route",
+    "walls_from_occupancy",
+    "world_raster",
+    "write_map",
+    "write_world_map",
+]

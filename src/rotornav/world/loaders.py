@@ -1,0 +1,132 @@
+"""Worlds from map files (map_server YAML + image, Moving AI .map) and back to map files."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from rotornav import _core
+from rotornav.world.map_server import MapFileError, read_map, write_map
+from rotornav.world.world import World
+
+MOVINGAI_PASSABLE = frozenset(".GS")  # open ground, open ground, swamp (passable, slower)
+
+
+def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Runs of True along each row of a 2D mask: (row, first col, last col + 1)."""
+    rows = mask.shape[0]
+    padded = np.zeros((rows, mask.shape[1] + 2), dtype=np.int8)
+    padded[:, 1:-1] = mask
+    step = np.diff(padded, axis=1)
+    starts = np.argwhere(step == 1)
+    ends = np.argwhere(step == -1)
+    return starts[:, 0], starts[:, 1], ends[:, 1]
+
+
+def walls_from_occupancy(
+    occupied: np.ndarray, resolution_m: float, origin_x: float = 0.0, origin_y: float = 0.0,
+    origin_yaw: float = 0.0, outside_occupied: bool = False,
+) -> np.ndarray:
+    """Wall segments (N x 4, m) along the edges between occupied and free pixels, each
+    straight run of edges merged into one segment.
+
+    ``occupied`` has row 0 at the lowest y; pixel (row, col) covers
+    [col, col + 1] x [row, row + 1] pixels from the origin, rotated by ``origin_yaw``
+    about it. ``outside_occupied`` makes the image border a wall where free pixels meet it.
+    """
+    occ = np.asarray(occupied, dtype=bool)
+    padded = np.pad(occ, 1, constant_values=outside_occupied)
+    # Edges on the horizontal line y = k between pixel rows k - 1 and k.
+    horizontal = padded[1:, 1:-1] != padded[:-1, 1:-1]
+    k, c0, c1 = _runs(horizontal)
+    h = np.column_stack((c0, k, c1, k))
+    # Edges on the vertical line x = k between pixel columns k - 1 and k (runs along rows).
+    vertical = (padded[1:-1, 1:] != padded[1:-1, :-1]).T
+    k, r0, r1 = _runs(vertical)
+    v = np.column_stack((k, r0, k, r1))
+    pix = np.vstack((h, v)).astype(np.float64) * resolution_m
+    c, s = math.cos(origin_yaw), math.sin(origin_yaw)
+    out = np.empty_like(pix)
+    for a in (0, 2):
+        out[:, a] = origin_x + c * pix[:, a] - s * pix[:, a + 1]
+        out[:, a + 1] = origin_y + s * pix[:, a] + c * pix[:, a + 1]
+    return out
+
+
+def read_movingai(path: str | Path) -> np.ndarray:
+    """Blocked cells of a Moving AI .map file, row 0 as in the file (the top)."""
+    path = Path(path)
+    try:
+        lines = path.read_text().replace("\r", "").split("\n")
+    except OSError as error:
+        raise MapFileError(f"{path}: cannot read map ({error.strerror})") from None
+    header: dict[str, str] = {}
+    i = 0
+    while i < len(lines) and lines[i].strip() != "map":
+        parts = lines[i].split()
+        if len(parts) == 2:
+            header[parts[0]] = parts[1]
+        elif parts:
+            raise MapFileError(f"{path}:{i + 1}: expected 'key value' in the header, got {lines[i]!r}")
+        i += 1
+    if i == len(lines):
+        raise MapFileError(f"{path}: no 'map' line: not a Moving AI map")
+    try:
+        height, width = int(header["height"]), int(header["width"])
+    except KeyError as key:
+        raise MapFileError(f"{path}: header lacks {key.args[0]}") from None
+    except ValueError:
+        raise MapFileError(f"{path}: height and width must be integers, got {header}") from None
+    rows = lines[i + 1 : i + 1 + height]
+    if len(rows) < height or any(len(r) != width for r in rows):
+        bad = next((j for j, r in enumerate(rows) if len(r) != width), len(rows))
+        raise MapFileError(
+            f"{path}:{i + 2 + bad}: map row {bad} has {len(rows[bad]) if bad < len(rows) else 0} cells, header says width {width}"
+        )
+    grid = np.frombuffer("".join(rows).encode("ascii", errors="replace"), dtype=np.uint8).reshape(height, width)
+    passable = np.isin(grid, np.frombuffer("".join(sorted(MOVINGAI_PASSABLE)).encode(), dtype=np.uint8))
+    return ~passable
+
+
+def load(path: str | Path, cell_m: float = 0.5) -> World:
+    """A world from a map file: map_server ``.yaml`` (with its PGM/PNG image) or Moving AI
+    ``.map`` (cells of ``cell_m`` m, lower-left corner at the origin, outside blocked)."""
+    path = Path(path)
+    if not path.exists():
+        raise MapFileError(f"{path}: no such file")
+    suffix = path.suffix.lower()
+    if suffix in (".yaml", ".yml"):
+        m = read_map(path)
+        segments = walls_from_occupancy(m.occupied, m.resolution_m, m.origin_x, m.origin_y, m.origin_yaw)
+        return World(segments, name=path.stem)
+    if suffix == ".map":
+        if not (cell_m > 0):
+            raise ValueError(f"Moving AI cell size must be positive, got {cell_m}")
+        blocked = read_movingai(path)
+        segments = walls_from_occupancy(blocked[::-1], cell_m, outside_occupied=True)
+        return World(segments, name=path.stem)
+    raise MapFileError(f"{path}: unknown map format '{suffix}' (use map_server .yaml or Moving AI .map)")
+
+
+def world_raster(world: World, resolution_m: float, margin_m: float = 1.0):
+    """The walls rasterised: (occupied, x0, y0) with row 0 at the lowest y; a pixel is
+    occupied when a wall passes through it. The raster spans the walls plus a margin."""
+    if not (resolution_m > 0):
+        raise ValueError(f"map resolution must be positive, got {resolution_m}")
+    xmin, ymin, xmax, ymax = world.bounds
+    x0 = math.floor((xmin - margin_m) / resolution_m) * resolution_m
+    y0 = math.floor((ymin - margin_m) / resolution_m) * resolution_m
+    cols = max(1, math.ceil((xmax + margin_m - x0) / resolution_m))
+    rows = max(1, math.ceil((ymax + margin_m - y0) / resolution_m))
+    if rows * cols > 400_000_000:
+        raise ValueError(f"a {rows} x {cols} map is too large; choose a resolution coarser than {resolution_m} m")
+    occupied = _core.rasterize_segments(world.segments, x0, y0, resolution_m, rows, cols).astype(bool)
+    return occupied, x0, y0
+
+
+def write_world_map(world: World, yaml_path: str | Path, resolution_m: float = 0.05, margin_m: float = 1.0) -> Path:
+    """Writes the walls of ``world`` as map_server YAML + PGM at ``resolution_m``."""
+    occupied, x0, y0 = world_raster(world, resolution_m, margin_m)
+    return write_map(yaml_path, occupied, resolution_m, (x0, y0))
