@@ -12,7 +12,9 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Ray o + t d against segment a + s (b - a): t >= 0 and s in [0, 1], else +inf.
-// Parallel rays (including a ray running along a wall) report no hit.
+// Parallel rays (including a ray running along a wall) report no hit. s gets a tolerance
+// of 1e-9 of the segment's length so that a ray through a vertex shared by two walls
+// cannot slip between them by rounding.
 inline double ray_segment(double ox, double oy, double dx, double dy, const Segment& g) {
   const double ex = g.bx - g.ax, ey = g.by - g.ay;
   const double denom = dx * ey - dy * ex;
@@ -20,7 +22,7 @@ inline double ray_segment(double ox, double oy, double dx, double dy, const Segm
   const double wx = g.ax - ox, wy = g.ay - oy;
   const double t = (wx * ey - wy * ex) / denom;
   const double s = (wx * dy - wy * dx) / denom;
-  if (t < 0.0 || s < 0.0 || s > 1.0) return kInf;
+  if (t < 0.0 || s < -1e-9 || s > 1.0 + 1e-9) return kInf;
   return t;
 }
 

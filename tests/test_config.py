@@ -1,0 +1,63 @@
+"""Settings: the seed's defaults, YAML round trips, and refusals that name the setting."""
+
+import pytest
+import yaml
+
+from rotornav.config import ConfigError, LaserSettings, Settings, load_settings
+
+
+def test_defaults_are_the_papers_setup():
+    s = Settings()
+    # Hokuyo UTM-30LX: 270 deg in 0.25 deg steps is 1080 steps, 1081 beams.
+    assert s.laser.n_beams == 1081
+    assert (s.laser.range_min_m, s.laser.range_max_m, s.laser.rate_hz, s.laser.range_noise) == (0.1, 30.0, 40.0, 0.015)
+    assert s.grid.cell_m == 0.01
+    assert s.vehicle.radius_m == pytest.approx(0.276)
+    assert s.vehicle.mass_kg == 0.340
+
+
+def test_full_turn_has_no_duplicate_beam():
+    assert LaserSettings(fov_deg=360, increment_deg=1).n_beams == 360
+
+
+def test_yaml_round_trip(tmp_path):
+    s = Settings()
+    s.laser.range_noise = 0.02
+    s.world.kind = "maze"
+    path = tmp_path / "s.yaml"
+    path.write_text(s.to_yaml())
+    assert load_settings(path) == s
+    assert yaml.safe_load(s.to_yaml(comments=False)) == yaml.safe_load(s.to_yaml())
+
+
+@pytest.mark.parametrize(
+    "text, expect",
+    [
+        ("laser:\n  range_max_m: -3\n", ["laser.range_max_m", "-3", "greater than 0"]),
+        ("grid:\n  cell_m: 5\n", ["grid.cell_m", "5", "less than or equal to 1"]),
+        ("laser:\n  range_min_m: 40\n", ["range_min_m (40.0) must be below range_max_m (30.0)"]),
+        ("world:\n  kind: castle\n", ["world.kind", "castle", "office"]),
+        ("laser:\n  rang_max_m: 3\n", ["laser.rang_max_m", "Extra inputs are not permitted"]),
+    ],
+)
+def test_bad_values_name_setting_value_and_range(tmp_path, text, expect):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError) as info:
+        load_settings(path)
+    message = str(info.value)
+    assert str(path) in message
+    for part in expect:
+        assert part in message
+
+
+def test_broken_yaml_names_line(tmp_path):
+    path = tmp_path / "broken.yaml"
+    path.write_text("laser:\n  range_max_m: [1, 2\ngrid: {}\n")
+    with pytest.raises(ConfigError, match=r"broken.yaml:\d+: not valid YAML"):
+        load_settings(path)
+
+
+def test_missing_file():
+    with pytest.raises(ConfigError, match="cannot read settings file"):
+        load_settings("/nonexistent/settings.yaml")

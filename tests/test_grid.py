@@ -1,0 +1,170 @@
+"""The occupancy grid of hit counts, against analytic answers and numpy references."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rotornav import LaserRangeFinder, LaserScan, OccupancyGrid, Pose2
+from rotornav.world import free_raster, generate, read_map
+from conftest import brute_point_distances
+
+CELL = 0.01
+DIAG = CELL * math.sqrt(2)
+
+
+def scan_endpoints(scan, pose):
+    a = pose.psi + scan.angles
+    return pose.x + scan.ranges * np.cos(a), pose.y + scan.ranges * np.sin(a)
+
+
+def shadowed(ox, oy, ex, ey, ranges, dirs):
+    """Beams whose ray, from the origin to half a diagonal short of its own end point,
+    passes within one cell diagonal of another beam's end point: the virtual ray may stop
+    at that beam's cell first (a wall end, or a wall met at a grazing angle)."""
+    out = np.zeros(len(ranges), dtype=bool)
+    stop = ranges - DIAG / 2
+    segs = np.column_stack((np.full(len(ranges), ox), np.full(len(ranges), oy),
+                            ox + stop * dirs[:, 0], oy + stop * dirs[:, 1]))
+    for i in range(len(ranges)):
+        others = np.delete(np.arange(len(ranges)), i)
+        d = brute_point_distances(segs[i : i + 1], ex[others], ey[others])
+        out[i] = np.any(d < DIAG)
+    return out
+
+
+@pytest.mark.parametrize("kind", ["office", "maze", "warehouse", "pillars", "dead-end"])
+def test_round_trip_virtual_scan_within_one_cell_diagonal(kind):
+    laser = LaserRangeFinder()
+    rng = np.random.default_rng(3)
+    world = generate(kind, 1)
+    raster = free_raster(world, 0.3, 0.25)
+    cells = np.argwhere(raster.free)
+    within, clear_total, total = 0, 0, 0
+    for _ in range(3):
+        r, c = cells[rng.integers(len(cells))]
+        x, y = raster.center(r, c)
+        pose = Pose2(x, y, rng.uniform(-math.pi, math.pi))
+        scan = laser.scan(world, pose)  # noiseless
+        grid = OccupancyGrid(cell_m=CELL)
+        grid.integrate(scan, pose)
+        virtual = grid.virtual_scan(pose, scan.angles, laser.settings.range_max_m)
+        ok = np.isfinite(scan.ranges)
+        err = np.abs(virtual[ok] - scan.ranges[ok])
+        ex, ey = scan_endpoints(scan, pose)
+        a = pose.psi + scan.angles[ok]
+        clear = ~shadowed(pose.x, pose.y, ex[ok], ey[ok], scan.ranges[ok], np.column_stack((np.cos(a), np.sin(a))))
+        # A beam whose own cell is the first hit cell on its ray is off by at most half a
+        # diagonal; with neighbours' cells only in the last half diagonal, by one diagonal.
+        assert np.all(err[clear] <= DIAG), f"{kind}: clear beams off by up to {err[clear].max():.4f} m"
+        within += int(np.sum(err <= DIAG))
+        clear_total += int(clear.sum())
+        total += int(ok.sum())
+    print(f"{kind}: {clear_total}/{total} beams clear, {within}/{total} within one diagonal")
+    assert clear_total > 0.1 * total  # the exact claim covers a fair share of the beams (maze: 13 %)
+    # Across all beams, shadowed ones included: measured 97.7 % (warehouse) to 99.4 % (office).
+    assert within / total >= 0.95
+
+
+def test_virtual_scan_against_a_wall_of_cells_analytic():
+    grid = OccupancyGrid(cell_m=CELL, hit_threshold=2)
+    ix = 500  # cells x in [5.00, 5.01)
+    for iy in range(-600, 601):
+        grid.add_hits((ix + 0.5) * CELL, (iy + 0.5) * CELL, 2)
+    grid.add_hits(3.005, 0.005, 1)  # one hit: below the threshold of 2, so rays pass it
+    angles = np.linspace(-0.8, 0.8, 321)
+    got = grid.virtual_scan(Pose2(0.0, 0.0, 0.0), angles, 30.0)
+    # The ray crosses x = 5.00 at y = 5 tan(a): the cell there is the first one hit;
+    # the range is the distance along the ray to the foot of that cell's centre.
+    iy = np.floor(5.0 * np.tan(angles) / CELL)
+    want = (ix + 0.5) * CELL * np.cos(angles) + (iy + 0.5) * CELL * np.sin(angles)
+    np.testing.assert_allclose(got, want, atol=1e-12)
+    # From the other side, heading west (psi = pi), the same wall at 5 m.
+    back = grid.virtual_scan(Pose2(10.01, 0.0, math.pi), np.array([0.0]), 30.0)
+    assert back[0] == pytest.approx(10.01 - 5.005, abs=1e-12)
+    # Threshold 1 sees the single hit at x = 3.005 first.
+    assert grid.virtual_scan(Pose2(), np.array([0.0]), 30.0, threshold=1)[0] == pytest.approx(3.005, abs=1e-12)
+    # Out of range: inf.
+    assert np.isinf(grid.virtual_scan(Pose2(), np.array([0.0]), 4.0)[0])
+
+
+def test_grid_grows_without_fixed_extent():
+    grid = OccupancyGrid(cell_m=CELL)
+    assert grid.empty and grid.bounds is None
+    points = [(0.0, 0.0), (-512.34, 300.0), (1000.0, -2000.0), (3.0, 7.0)]
+    for x, y in points:
+        grid.add_hits(x + 0.005, y + 0.005)
+    for x, y in points:
+        assert grid.hit_count(x + 0.005, y + 0.005) == 1
+    assert grid.hit_count(1.0, 1.0) == 0
+    xmin, ymin, xmax, ymax = grid.bounds
+    assert xmin == pytest.approx(-512.34) and ymax == pytest.approx(300.01)
+    assert xmax == pytest.approx(1000.01) and ymin == pytest.approx(-2000.0)
+    # A far cell is found by a virtual ray aimed at its centre.
+    dx, dy = 1000.005 - 5.0, -1999.995 - 5.0
+    d = math.hypot(dx, dy)
+    r = grid.virtual_scan(Pose2(5.0, 5.0, 0.0), np.array([math.atan2(dy, dx)]), 3000.0)
+    assert r[0] == pytest.approx(d, abs=1e-9)
+
+
+def test_counts_saturate_not_wrap():
+    grid = OccupancyGrid(cell_m=CELL)
+    grid.add_hits(0.5, 0.5, 65000)
+    grid.add_hits(0.5, 0.5, 65000)
+    assert grid.hit_count(0.5, 0.5) == 65535
+    scan = LaserScan(np.full(10, 1.0), 0.0, 1e-9, 0.1, 30.0)  # ten beams to one point
+    for _ in range(7000):
+        grid.integrate(scan, Pose2(-0.5, 0.5, 0.0))
+    assert grid.hit_count(0.5, 0.5) == 65535
+
+
+def test_integrate_skips_readings_without_return():
+    grid = OccupancyGrid(cell_m=CELL)
+    ranges = np.array([1.0, np.nan, np.inf, 0.05, 31.0, -2.0, 2.0, 30.0])
+    scan = LaserScan(ranges, 0.0, 0.1, 0.1, 30.0)
+    assert grid.integrate(scan, Pose2()) == 3  # 1.0, 2.0 and 30.0 (the closed upper limit)
+    counts, _, _ = grid.counts()
+    assert counts.sum() == 3
+
+
+def hit_points(seed, n=4000):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-7.3, 9.1, n), rng.uniform(-3.2, 5.7, n)
+
+
+def test_coarsen_matches_numpy_reference():
+    xs, ys = hit_points(1)
+    grid = OccupancyGrid(cell_m=CELL)
+    for x, y in zip(xs, ys):
+        grid.add_hits(x, y)
+    coarse = grid.coarsen(0.5)
+    # Reference straight from the points: the 0.5 m cells (aligned to the origin) they fall in.
+    # (A hit is counted in its 10 mm cell, which lies wholly inside one 0.5 m cell.)
+    want = set(zip(np.floor(ys / 0.5).astype(int), np.floor(xs / 0.5).astype(int)))
+    rows, cols = np.nonzero(coarse.blocked)
+    got = {(int(r + round(coarse.y0 / 0.5)), int(c + round(coarse.x0 / 0.5))) for r, c in zip(rows, cols)}
+    assert got == want
+    r, c = coarse.cell_of(xs[0], ys[0])
+    assert coarse.blocked[r, c]
+    with pytest.raises(ValueError, match="whole multiple"):
+        grid.coarsen(0.015)
+
+
+def test_write_map_round_trip(tmp_path):
+    xs, ys = hit_points(2, 500)
+    grid = OccupancyGrid(cell_m=0.05)
+    for x, y in zip(xs, ys):
+        grid.add_hits(x, y)
+    grid.write_map(tmp_path / "map.yaml")
+    m = read_map(tmp_path / "map.yaml")
+    assert m.resolution_m == 0.05
+    rows, cols = np.nonzero(m.occupied)
+    got = {(round(m.origin_y / 0.05) + r, round(m.origin_x / 0.05) + c) for r, c in zip(rows, cols)}
+    assert got == set(zip(np.floor(ys / 0.05).astype(int), np.floor(xs / 0.05).astype(int)))
+
+
+def test_bad_settings_refused():
+    with pytest.raises(ValueError, match="cell_m"):
+        OccupancyGrid(cell_m=-1)
+    with pytest.raises(ValueError, match="hit threshold"):
+        OccupancyGrid().virtual_scan(Pose2(), np.zeros(1), 1.0, threshold=0)

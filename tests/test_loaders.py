@@ -1,0 +1,176 @@
+"""Map files: map_server and Moving AI loaders, the writer, and errors that name the file."""
+
+import math
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from rotornav import World
+from rotornav.world import MapFileError, load, read_map, walls_from_occupancy, write_map, write_world_map
+from rotornav.world.loaders import read_movingai
+from conftest import brute_point_distances
+
+
+def sample_points(segments, step):
+    """Points every ``step`` along each segment."""
+    pts = []
+    for x0, y0, x1, y1 in segments:
+        n = max(2, int(math.hypot(x1 - x0, y1 - y0) / step) + 1)
+        s = np.linspace(0, 1, n)
+        pts.append(np.column_stack((x0 + s * (x1 - x0), y0 + s * (y1 - y0))))
+    return np.vstack(pts)
+
+
+def random_occupancy(seed, shape=(37, 53), p=0.3):
+    return np.random.default_rng(seed).random(shape) < p
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_walls_lie_exactly_on_occupied_free_pixel_edges(seed):
+    occ = random_occupancy(seed)
+    segs = walls_from_occupancy(occ, 1.0)
+    rows, cols = occ.shape
+    padded = np.pad(occ, 1)
+    # Every unit piece of every segment separates an occupied pixel from a free one...
+    covered = set()
+    for x0, y0, x1, y1 in segs:
+        if y0 == y1:  # horizontal, on the line y = y0 between pixel rows y0 - 1 and y0
+            for c in range(int(min(x0, x1)), int(max(x0, x1))):
+                assert padded[int(y0), c + 1] != padded[int(y0) + 1, c + 1]
+                covered.add(("h", int(y0), c))
+        else:
+            assert x0 == x1
+            for r in range(int(min(y0, y1)), int(max(y0, y1))):
+                assert padded[r + 1, int(x0)] != padded[r + 1, int(x0) + 1]
+                covered.add(("v", r, int(x0)))
+    # ... and every such pixel edge is covered by a segment, once.
+    want = {("h", k, c) for k in range(rows + 1) for c in range(cols) if padded[k, c + 1] != padded[k + 1, c + 1]}
+    want |= {("v", r, k) for r in range(rows) for k in range(cols + 1) if padded[r + 1, k] != padded[r + 1, k + 1]}
+    assert covered == want
+    # Merged: no segment starts where another of the same direction ends (runs are maximal).
+    starts = {("h" if y0 == y1 else "v", x0, y0) for x0, y0, x1, y1 in segs}
+    for x0, y0, x1, y1 in segs:
+        assert ("h" if y0 == y1 else "v", x1, y1) not in starts
+
+
+def test_map_server_write_then_read_gives_the_same_walls(tmp_path):
+    from rotornav.world import generate
+
+    world = generate("office", 4)
+    res = 0.05
+    write_world_map(world, tmp_path / "world.yaml", res)
+    back = load(tmp_path / "world.yaml")
+    # The walls became one-pixel bands: every original wall point is within one pixel
+    # diagonal of a loaded wall and back (a symmetric Hausdorff bound).
+    bound = res * math.sqrt(2) + 1e-9
+    p = sample_points(world.segments, res / 4)
+    assert brute_point_distances(back.segments, p[:, 0], p[:, 1]).max() <= bound
+    q = sample_points(back.segments, res / 4)
+    assert brute_point_distances(world.segments, q[:, 0], q[:, 1]).max() <= bound
+    # And a second round trip of the loaded walls reproduces its own image exactly.
+    m1 = read_map(tmp_path / "world.yaml")
+    write_map(tmp_path / "again.yaml", m1.occupied, m1.resolution_m, (m1.origin_x, m1.origin_y))
+    m2 = read_map(tmp_path / "again.yaml")
+    np.testing.assert_array_equal(m1.occupied, m2.occupied)
+    assert (m2.origin_x, m2.origin_y) == pytest.approx((m1.origin_x, m1.origin_y))
+
+
+def test_map_server_honours_negate_threshold_origin_and_png(tmp_path):
+    grey = np.array([[0, 100, 200, 255], [255, 255, 0, 90]], dtype=np.uint8)  # row 0 = top
+    Image.fromarray(grey).save(tmp_path / "m.png")
+    (tmp_path / "m.yaml").write_text("image: m.png\nresolution: 0.5\norigin: [-1.0, 2.0, 0.0]\nnegate: 0\noccupied_thresh: 0.6\n")
+    m = read_map(tmp_path / "m.yaml")
+    # occupancy p = (255 - v) / 255 > 0.6  <=>  v < 102: values 0, 100, 90 are occupied.
+    np.testing.assert_array_equal(m.occupied[::-1], grey < 102)
+    (tmp_path / "n.yaml").write_text("image: m.png\nresolution: 0.5\norigin: [-1.0, 2.0, 0.0]\nnegate: 1\noccupied_thresh: 0.6\n")
+    np.testing.assert_array_equal(read_map(tmp_path / "n.yaml").occupied[::-1], grey / 255 > 0.6)
+    world = load(tmp_path / "m.yaml")
+    # The lone occupied pixel at the top-left covers x in [-1, -0.5], y in [2.5, 3].
+    assert world.nearest_distance([-0.75], [2.75])[0] == pytest.approx(0.25)
+
+
+def test_map_server_origin_yaw_rotates_the_walls(tmp_path):
+    occ = np.zeros((3, 3), dtype=bool)
+    occ[1, 1] = True
+    segs = walls_from_occupancy(occ, 1.0, 10.0, 0.0, math.pi / 2)
+    # The centre pixel's square [1, 2] x [1, 2], turned 90 deg about (10, 0): x in [8, 9], y in [1, 2].
+    assert segs[:, [0, 2]].min() == pytest.approx(8.0) and segs[:, [0, 2]].max() == pytest.approx(9.0)
+    assert segs[:, [1, 3]].min() == pytest.approx(1.0) and segs[:, [1, 3]].max() == pytest.approx(2.0)
+
+
+def movingai_maps(data):
+    return sorted((data / "movingai" / "maps").rglob("*.map"))
+
+
+def test_shared_movingai_maps_load_and_rays_agree_with_the_cells(shared_data):
+    rng = np.random.default_rng(0)
+    maps = movingai_maps(shared_data)
+    assert len(maps) >= 10
+    for path in maps:
+        blocked = read_movingai(path)
+        text = path.read_text().replace("\r", "").split("\n")
+        h = int(next(line.split()[1] for line in text if line.startswith("height")))
+        assert blocked.shape[0] == h
+        world = load(path, cell_m=0.5)
+        # From a passable cell's centre, a ray along +x meets the first blocked cell (or the
+        # map's edge) after the free cells in between: an analytic count on the characters.
+        free = np.argwhere(~blocked)
+        for r, c in free[rng.integers(len(free), size=20)]:
+            run = 0
+            while c + run + 1 < blocked.shape[1] and not blocked[r, c + run + 1]:
+                run += 1
+            x = (c + 0.5) * 0.5
+            y = (blocked.shape[0] - 1 - r + 0.5) * 0.5  # file row 0 is the top
+            got = world.cast(x, y, np.array([0.0]), 1e4)[0]
+            assert got == pytest.approx((run + 0.5) * 0.5, abs=1e-9), path.name
+
+
+def write(tmp_path, name, text):
+    p = tmp_path / name
+    p.write_text(text) if isinstance(text, str) else p.write_bytes(text)
+    return p
+
+
+@pytest.mark.parametrize(
+    "yaml_text, image, message",
+    [
+        ("resolution: 0.05\norigin: [0, 0, 0]\n", None, "missing key(s) image"),
+        ("image: m.pgm\norigin: [0, 0, 0]\n", None, "missing key(s) resolution"),
+        ("image: m.pgm\nresolution: -0.05\norigin: [0, 0, 0]\n", b"P5\n2 2\n255\n\x00\x00\x00\x00", "resolution must be a positive"),
+        ("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n", b"P5\n4 4\n255\n\x00\x00\x00", "PGM says 4 x 4 pixels (16 bytes), file holds 3"),
+        ("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n", b"P6\n2 2\n255\n" + bytes(12), "not a PGM image"),
+        ("image: gone.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n", None, "does not exist"),
+        ("image: m.pgm\nresolution: 0.05\norigin: zero\n", b"P5\n1 1\n255\n\x00", "origin must be [x, y, yaw]"),
+        ("image: m.pgm\nresolution: [0.05\n", None, "not valid YAML"),
+    ],
+)
+def test_bad_map_server_files_name_file_and_problem(tmp_path, yaml_text, image, message):
+    if image is not None:
+        write(tmp_path, "m.pgm", image)
+    y = write(tmp_path, "map.yaml", yaml_text)
+    with pytest.raises(MapFileError) as info:
+        load(y)
+    assert "map.yaml" in str(info.value) or "m.pgm" in str(info.value)
+    assert message in str(info.value)
+
+
+def test_bad_movingai_files(tmp_path):
+    p = write(tmp_path, "short.map", "type octile\nheight 3\nwidth 4\nmap\n....\n..\n....\n")
+    with pytest.raises(MapFileError, match=r"short.map:6: map row 1 has 2 cells, header says width 4"):
+        load(p)
+    p = write(tmp_path, "nohead.map", "type octile\nwidth 4\nmap\n....\n")
+    with pytest.raises(MapFileError, match="nohead.map: header lacks height"):
+        load(p)
+    with pytest.raises(MapFileError, match="unknown map format '.txt'"):
+        load(write(tmp_path, "x.txt", "hello"))
+    with pytest.raises(MapFileError, match="no such file"):
+        load(tmp_path / "absent.yaml")
+
+
+def test_plain_pgm_is_read_too(tmp_path):
+    write(tmp_path, "p.pgm", "P2\n# a comment\n3 2\n255\n0 255 255\n255 255 0\n")
+    write(tmp_path, "p.yaml", "image: p.pgm\nresolution: 1.0\norigin: [0, 0, 0]\n")
+    m = read_map(tmp_path / "p.yaml")
+    np.testing.assert_array_equal(m.occupied[::-1], [[True, False, False], [False, False, True]])
+    assert isinstance(load(tmp_path / "p.yaml"), World)
