@@ -1,5 +1,7 @@
 #include "grid.hpp"
 
+#include "ray.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -126,19 +128,8 @@ double HitGrid::cast_one(double ox, double oy, double dx, double dy, double max_
   const double L = cell_ * kTile;  // tile side in m
   // Clip the ray to the tile table.
   double t0 = 0.0, t1 = max_range_m;
-  const double lo[2] = {tx0_ * L, ty0_ * L}, hi[2] = {(tx0_ + tnx_) * L, (ty0_ + tny_) * L};
-  const double o[2] = {ox, oy}, d[2] = {dx, dy};
-  for (int a = 0; a < 2; ++a) {
-    if (d[a] == 0.0) {
-      if (o[a] < lo[a] || o[a] >= hi[a]) return kInf;
-    } else {
-      double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
-      if (ta > tb) std::swap(ta, tb);
-      t0 = std::max(t0, ta);
-      t1 = std::min(t1, tb);
-    }
-  }
-  if (t0 > t1) return kInf;
+  if (!clip_ray_to_box(ox, oy, dx, dy, tx0_ * L, ty0_ * L, (tx0_ + tnx_) * L, (ty0_ + tny_) * L, t0, t1))
+    return kInf;
 
   const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
   // Next boundary crossing at spacing `size` from cell index i along one axis.

@@ -1,5 +1,7 @@
 #include "raycast.hpp"
 
+#include "ray.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -116,19 +118,7 @@ double SegmentIndex::cast(double ox, double oy, double dx, double dy, double max
   if (segments_.empty() || !(max_range_m > 0.0)) return kInf;
   // Clip the ray [0, max_range] to the index box (slab method).
   double t0 = 0.0, t1 = max_range_m;
-  const double lo[2] = {x0_, y0_}, hi[2] = {max_x(), max_y()};
-  const double o[2] = {ox, oy}, d[2] = {dx, dy};
-  for (int a = 0; a < 2; ++a) {
-    if (d[a] == 0.0) {
-      if (o[a] < lo[a] || o[a] > hi[a]) return kInf;
-    } else {
-      double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
-      if (ta > tb) std::swap(ta, tb);
-      t0 = std::max(t0, ta);
-      t1 = std::min(t1, tb);
-    }
-  }
-  if (t0 > t1) return kInf;
+  if (!clip_ray_to_box(ox, oy, dx, dy, x0_, y0_, max_x(), max_y(), t0, t1)) return kInf;
 
   // Walk the cells the ray crosses (Amanatides-Woo) and stop once the nearest hit so far
   // lies inside the cell just searched: no later cell can hold a nearer one.

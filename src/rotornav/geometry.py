@@ -76,3 +76,34 @@ class Pose2:
         """A pose from any sequence (x, y, psi)."""
         x, y, psi = (float(v) for v in values)
         return cls(x, y, psi)
+
+
+@dataclass(frozen=True)
+class GridFrame:
+    """Where a raster lies: cell (row, col) covers x in [x0 + col * cell_m, x0 + (col + 1) * cell_m)
+    and y likewise from y0, so row 0 is at the lowest y. Lengths in m."""
+
+    x0: float
+    y0: float
+    cell_m: float
+
+    @staticmethod
+    def covering(bounds: tuple[float, float, float, float], cell_m: float, margin_m: float = 0.0):
+        """The frame aligned to multiples of ``cell_m`` and the (rows, cols) that cover
+        ``bounds`` (xmin, ymin, xmax, ymax) plus ``margin_m`` on every side."""
+        if not (cell_m > 0):
+            raise ValueError(f"raster cell size must be positive, got {cell_m}")
+        xmin, ymin, xmax, ymax = bounds
+        x0 = math.floor((xmin - margin_m) / cell_m) * cell_m
+        y0 = math.floor((ymin - margin_m) / cell_m) * cell_m
+        cols = max(1, math.ceil((xmax + margin_m - x0) / cell_m))
+        rows = max(1, math.ceil((ymax + margin_m - y0) / cell_m))
+        return GridFrame(x0, y0, cell_m), rows, cols
+
+    def cell_of(self, x: float, y: float) -> tuple[int, int]:
+        """(row, col) of the cell holding point (x, y); it may lie outside any array."""
+        return int(math.floor((y - self.y0) / self.cell_m)), int(math.floor((x - self.x0) / self.cell_m))
+
+    def center(self, row, col):
+        """Centre (x, y) of cell (row, col); rows and cols may be arrays."""
+        return self.x0 + (np.asarray(col) + 0.5) * self.cell_m, self.y0 + (np.asarray(row) + 0.5) * self.cell_m

@@ -10,28 +10,16 @@ import numpy as np
 
 from rotornav import _core
 from rotornav.config import GridSettings
-from rotornav.geometry import Pose2
+from rotornav.geometry import GridFrame, Pose2
 from rotornav.sensors.laser import LaserScan
 from rotornav.world.map_server import write_map
 
 
 @dataclass(frozen=True)
-class CoarseGrid:
-    """Blocked / free cells for A*. ``blocked[row, col]``, row 0 at the lowest y; cell
-    (row, col) covers x in [x0 + col * cell_m, x0 + (col + 1) * cell_m), y likewise."""
+class CoarseGrid(GridFrame):
+    """Blocked / free cells for A*: ``blocked[row, col]``, placed by its GridFrame."""
 
-    blocked: np.ndarray
-    x0: float
-    y0: float
-    cell_m: float
-
-    def cell_of(self, x: float, y: float) -> tuple[int, int]:
-        """(row, col) of the cell holding point (x, y) in m (it may lie outside the array)."""
-        return int(math.floor((y - self.y0) / self.cell_m)), int(math.floor((x - self.x0) / self.cell_m))
-
-    def center(self, row, col):
-        """Centre (x, y) of cell (row, col), m."""
-        return self.x0 + (np.asarray(col) + 0.5) * self.cell_m, self.y0 + (np.asarray(row) + 0.5) * self.cell_m
+    blocked: np.ndarray = None
 
 
 class OccupancyGrid:
@@ -140,7 +128,7 @@ class OccupancyGrid:
         factor = self._factor(cell_m)
         i0, j0, nx, ny = self._window(bounds, factor)
         blocked = self._grid.coarsen(factor, self._threshold(threshold), i0, j0, nx, ny).astype(bool)
-        return CoarseGrid(blocked, i0 * factor * self.cell_m, j0 * factor * self.cell_m, factor * self.cell_m)
+        return CoarseGrid(i0 * factor * self.cell_m, j0 * factor * self.cell_m, factor * self.cell_m, blocked)
 
     def write_map(self, yaml_path: str | Path, resolution_m: float | None = None, threshold: int | None = None) -> Path:
         """Writes the obstacles as map_server YAML + PGM at ``resolution_m`` (a whole

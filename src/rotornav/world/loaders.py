@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from rotornav import _core
+from rotornav.geometry import GridFrame
 from rotornav.world.map_server import MapFileError, read_map, write_map
 from rotornav.world.world import World
 
@@ -113,17 +114,11 @@ def load(path: str | Path, cell_m: float = 0.5) -> World:
 def world_raster(world: World, resolution_m: float, margin_m: float = 1.0):
     """The walls rasterised: (occupied, x0, y0) with row 0 at the lowest y; a pixel is
     occupied when a wall passes through it. The raster spans the walls plus a margin."""
-    if not (resolution_m > 0):
-        raise ValueError(f"map resolution must be positive, got {resolution_m}")
-    xmin, ymin, xmax, ymax = world.bounds
-    x0 = math.floor((xmin - margin_m) / resolution_m) * resolution_m
-    y0 = math.floor((ymin - margin_m) / resolution_m) * resolution_m
-    cols = max(1, math.ceil((xmax + margin_m - x0) / resolution_m))
-    rows = max(1, math.ceil((ymax + margin_m - y0) / resolution_m))
+    frame, rows, cols = GridFrame.covering(world.bounds, resolution_m, margin_m)
     if rows * cols > 400_000_000:
         raise ValueError(f"a {rows} x {cols} map is too large; choose a resolution coarser than {resolution_m} m")
-    occupied = _core.rasterize_segments(world.segments, x0, y0, resolution_m, rows, cols).astype(bool)
-    return occupied, x0, y0
+    occupied = _core.rasterize_segments(world.segments, frame.x0, frame.y0, resolution_m, rows, cols).astype(bool)
+    return occupied, frame.x0, frame.y0
 
 
 def write_world_map(world: World, yaml_path: str | Path, resolution_m: float = 0.05, margin_m: float = 1.0) -> Path:

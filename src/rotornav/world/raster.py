@@ -8,27 +8,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from rotornav import _core
-from rotornav.geometry import Pose2
+from rotornav.geometry import GridFrame, Pose2
 from rotornav.world.world import World
 
 
 @dataclass(frozen=True)
-class FreeRaster:
-    """Cells whose centre a disc can occupy. ``free[row, col]``; row 0 at the lowest y.
-    Cell (row, col) is centred at (x0 + (col + 0.5) * cell_m, y0 + (row + 0.5) * cell_m)."""
+class FreeRaster(GridFrame):
+    """Cells whose centre a disc can occupy: ``free[row, col]``, placed by its GridFrame."""
 
-    free: np.ndarray
-    x0: float
-    y0: float
-    cell_m: float
-
-    def cell_of(self, x: float, y: float) -> tuple[int, int]:
-        """(row, col) of the cell holding point (x, y) in m."""
-        return int(math.floor((y - self.y0) / self.cell_m)), int(math.floor((x - self.x0) / self.cell_m))
-
-    def center(self, row, col):
-        """Centre of cell (row, col), m."""
-        return self.x0 + (np.asarray(col) + 0.5) * self.cell_m, self.y0 + (np.asarray(row) + 0.5) * self.cell_m
+    free: np.ndarray = None
 
     def steps_from(self, x: float, y: float) -> np.ndarray:
         """4-connected breadth-first steps from the cell of (x, y); -1 where unreachable."""
@@ -43,20 +31,13 @@ def free_raster(world: World, radius_m: float, cell_m: float = 0.1, margin_m: fl
     wall; the half cell of extra clearance makes the straight step between two free
     neighbours free for the true disc, so connectivity on the raster implies a real path.
     """
-    if not (cell_m > 0):
-        raise ValueError(f"raster cell_m must be positive, got {cell_m}")
-    xmin, ymin, xmax, ymax = world.bounds
-    x0 = math.floor((xmin - margin_m) / cell_m) * cell_m
-    y0 = math.floor((ymin - margin_m) / cell_m) * cell_m
-    cols = max(1, math.ceil((xmax + margin_m - x0) / cell_m))
-    rows = max(1, math.ceil((ymax + margin_m - y0) / cell_m))
+    frame, rows, cols = GridFrame.covering(world.bounds, cell_m, margin_m)
     if rows * cols > 50_000_000:
         raise ValueError(f"a {rows} x {cols} raster is too large; use a larger cell than {cell_m} m")
-    cx = x0 + (np.arange(cols) + 0.5) * cell_m
-    cy = y0 + (np.arange(rows) + 0.5) * cell_m
+    cx, cy = frame.center(np.arange(rows), np.arange(cols))
     gx, gy = np.meshgrid(cx, cy)
     free = world.disc_free(gx.ravel(), gy.ravel(), radius_m + cell_m / 2).reshape(rows, cols)
-    return FreeRaster(free, x0, y0, cell_m)
+    return FreeRaster(frame.x0, frame.y0, cell_m, free)
 
 
 def connected(world: World, a: tuple[float, float], b: tuple[float, float], radius_m: float, cell_m: float = 0.1) -> bool:
