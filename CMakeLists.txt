@@ -14,6 +14,7 @@ nanobind_add_module(_core NB_STATIC
   cpp/bindings.cpp
   cpp/raycast.cpp
   cpp/grid.cpp
+  cpp/match.cpp
   cpp/astar.cpp
 )
 target_compile_options(_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-O3 -Wall -Wextra>)

@@ -10,6 +10,7 @@
 
 #include "astar.hpp"
 #include "grid.hpp"
+#include "match.hpp"
 #include "raycast.hpp"
 
 namespace nb = nanobind;
@@ -113,6 +114,7 @@ NB_MODULE(_core, m) {
         return nb::make_tuple(g.min_ix(), g.min_iy(), g.max_ix(), g.max_iy());
       })
       .def_prop_ro("allocated_tiles", &HitGrid::allocated_tiles)
+      .def_prop_ro("hits_added", &HitGrid::hits_added)
       .def("count", &HitGrid::count, "ix"_a, "iy"_a)
       .def("add_hits", &HitGrid::add_hits, "ix"_a, "iy"_a, "n"_a)
       .def("integrate",
@@ -124,16 +126,17 @@ NB_MODULE(_core, m) {
            "x"_a, "y"_a, "psi"_a, "angle_min"_a, "increment"_a, "ranges"_a, "range_min"_a, "range_max"_a)
       .def("virtual_scan",
            [](const HitGrid& g, double x, double y, In<double, nb::ndim<1>> angles, double max_range,
-              std::uint16_t threshold) {
+              std::uint16_t threshold, double window_m, double window_rel) {
              double* out;
              auto arr = owned<double>(1, angles.shape(0), &out, false);
              {
                nb::gil_scoped_release release;
-               g.virtual_scan(x, y, angles.data(), angles.shape(0), max_range, threshold, out);
+               g.virtual_scan(x, y, angles.data(), angles.shape(0), max_range, threshold, out, window_m, window_rel);
              }
              return arr;
            },
-           "x"_a, "y"_a, "angles"_a, "max_range"_a, "threshold"_a)
+           "x"_a, "y"_a, "angles"_a, "max_range"_a, "threshold"_a, "window_m"_a = 0.0, "window_rel"_a = 0.0)
+      .def("copy", [](const HitGrid& g) { return HitGrid(g); })
       .def("window",
            [](const HitGrid& g, std::int64_t ix0, std::int64_t iy0, int nx, int ny) {
              if (nx <= 0 || ny <= 0) throw std::invalid_argument("window must have positive size");
@@ -158,6 +161,73 @@ NB_MODULE(_core, m) {
              return arr;
            },
            "factor"_a, "threshold"_a, "cx0"_a, "cy0"_a, "cnx"_a, "cny"_a);
+
+  nb::class_<MatchSettings>(m, "MatchSettings")
+      .def(nb::init<>())
+      .def_rw("step_xy_m", &MatchSettings::step_xy_m)
+      .def_rw("step_psi_rad", &MatchSettings::step_psi_rad)
+      .def_rw("max_step_xy_m", &MatchSettings::max_step_xy_m)
+      .def_rw("max_step_psi_rad", &MatchSettings::max_step_psi_rad)
+      .def_rw("tol_xy_m", &MatchSettings::tol_xy_m)
+      .def_rw("tol_psi_rad", &MatchSettings::tol_psi_rad)
+      .def_rw("grow", &MatchSettings::grow)
+      .def_rw("shrink", &MatchSettings::shrink)
+      .def_rw("max_evaluations", &MatchSettings::max_evaluations)
+      .def_rw("sigma_m", &MatchSettings::sigma_m)
+      .def_rw("sigma_rel", &MatchSettings::sigma_rel)
+      .def_rw("gate", &MatchSettings::gate)
+      .def_rw("jump_m", &MatchSettings::jump_m)
+      .def_rw("norm", &MatchSettings::norm)
+      .def_rw("first_stride", &MatchSettings::first_stride)
+      .def_rw("min_points", &MatchSettings::min_points)
+      .def_rw("threshold", &MatchSettings::threshold)
+      .def_rw("virtual_window_m", &MatchSettings::virtual_window_m)
+      .def_rw("virtual_window_rel", &MatchSettings::virtual_window_rel)
+      .def_rw("max_range_m", &MatchSettings::max_range_m)
+      .def_rw("recasts", &MatchSettings::recasts)
+      .def_rw("coarse_xy_m", &MatchSettings::coarse_xy_m)
+      .def_rw("coarse_psi_rad", &MatchSettings::coarse_psi_rad)
+      .def_rw("coarse_res_psi_rad", &MatchSettings::coarse_res_psi_rad)
+      .def_rw("coarse_max_range_m", &MatchSettings::coarse_max_range_m)
+      .def_rw("coarse_stride", &MatchSettings::coarse_stride)
+      ;
+
+  nb::class_<MatchResult>(m, "MatchResult")
+      .def_ro("x", &MatchResult::x)
+      .def_ro("y", &MatchResult::y)
+      .def_ro("psi", &MatchResult::psi)
+      .def_ro("error", &MatchResult::error)
+      .def_ro("inlier_rms_m", &MatchResult::inlier_rms_m)
+      .def_ro("inlier_error", &MatchResult::inlier_error)
+      .def_ro("points", &MatchResult::points)
+      .def_ro("inliers", &MatchResult::inliers)
+      .def_ro("valid_points", &MatchResult::valid_points)
+      .def_ro("iterations", &MatchResult::iterations)
+      .def_ro("passes", &MatchResult::passes)
+      .def_ro("coarse_score", &MatchResult::coarse_score)
+      ;
+
+  nb::class_<LikelihoodField>(m, "LikelihoodField")
+      .def(nb::init<>())
+      .def("build", &LikelihoodField::build, "grid"_a, "cx"_a, "cy"_a, "reach_m"_a, "res_m"_a, "threshold"_a,
+           nb::call_guard<nb::gil_scoped_release>())
+      .def_prop_ro("empty", &LikelihoodField::empty)
+      .def_prop_ro("res_m", &LikelihoodField::res_m)
+      .def_prop_ro("center", [](const LikelihoodField& f) { return nb::make_tuple(f.center_x(), f.center_y()); })
+      .def_prop_ro("reach_m", &LikelihoodField::reach_m)
+      .def("at", &LikelihoodField::at, "i"_a, "j"_a)
+      .def("cell", [](const LikelihoodField& f, double x, double y) { return nb::make_tuple(f.col(x), f.row(y)); });
+
+  m.def("match_scan",
+        [](const HitGrid& g, const LikelihoodField* field, In<double, nb::ndim<1>> ranges, double angle_min,
+           double increment, double range_min, double range_max, double gx, double gy, double gpsi,
+           const MatchSettings& s) {
+          nb::gil_scoped_release release;
+          return match_scan(g, field, ranges.data(), ranges.shape(0), angle_min, increment, range_min, range_max,
+                            gx, gy, gpsi, s);
+        },
+        "grid"_a, "field"_a.none(), "ranges"_a, "angle_min"_a, "increment"_a, "range_min"_a, "range_max"_a, "gx"_a,
+        "gy"_a, "gpsi"_a, "settings"_a);
 
   m.def("bfs_steps",
         [](In<std::uint8_t, nb::ndim<2>> blocked, int r0, int c0, bool eight) {

@@ -12,6 +12,7 @@ namespace rotornav {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMaxWindow = 1.0;  // m: deeper windows would reach other walls and cost time
 
 inline std::int64_t floor_div(std::int64_t a, std::int64_t b) {
   const std::int64_t q = a / b;
@@ -31,7 +32,7 @@ HitGrid::HitGrid(double cell_m) : cell_(cell_m) {
 
 HitGrid::HitGrid(const HitGrid& o)
     : cell_(o.cell_), tx0_(o.tx0_), ty0_(o.ty0_), tnx_(o.tnx_), tny_(o.tny_), tiles_(o.tiles_.size()),
-      any_hit_(o.any_hit_), min_ix_(o.min_ix_), min_iy_(o.min_iy_), max_ix_(o.max_ix_), max_iy_(o.max_iy_) {
+      any_hit_(o.any_hit_), hits_added_(o.hits_added_), min_ix_(o.min_ix_), min_iy_(o.min_iy_), max_ix_(o.max_ix_), max_iy_(o.max_iy_) {
   for (std::size_t k = 0; k < tiles_.size(); ++k)
     if (o.tiles_[k]) tiles_[k] = std::make_unique<Tile>(*o.tiles_[k]);
 }
@@ -91,6 +92,7 @@ std::uint16_t HitGrid::count(std::int64_t ix, std::int64_t iy) const {
 
 void HitGrid::add_hits(std::int64_t ix, std::int64_t iy, std::uint32_t n) {
   if (n == 0) return;
+  hits_added_ += n;
   const std::int64_t tx = floor_div(ix, kTile), ty = floor_div(iy, kTile);
   Tile& t = tile_for_write(tx, ty);
   std::uint16_t& c = t.c[(iy - ty * kTile) * kTile + (ix - tx * kTile)];
@@ -123,27 +125,27 @@ std::size_t HitGrid::integrate(double x, double y, double psi, double angle_min,
 }
 
 double HitGrid::cast_one(double ox, double oy, double dx, double dy, double max_range_m,
-                         std::uint16_t threshold) const {
+                         std::uint16_t threshold, double window_m, double window_rel) const {
   if (tnx_ == 0 || !(max_range_m > 0.0)) return kInf;
-  const double L = cell_ * kTile;  // tile side in m
-  // Clip the ray to the tile table.
+  const double L = cell_ * kTile;  // tile side, m
   double t0 = 0.0, t1 = max_range_m;
   if (!clip_ray_to_box(ox, oy, dx, dy, tx0_ * L, ty0_ * L, (tx0_ + tnx_) * L, (ty0_ + tny_) * L, t0, t1))
     return kInf;
-
   const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
-  // Next boundary crossing at spacing `size` from cell index i along one axis.
-  auto first_cross = [](double o, double d, std::int64_t i, double size) {
+  // Parameter t at which the ray crosses the far side of index i along one axis (spacing `size`).
+  auto cross = [](double o, double d, std::int64_t i, double size) {
     return d > 0 ? ((i + 1) * size - o) / d : d < 0 ? (i * size - o) / d : kInf;
   };
-
-  // Outer walk over tiles; inside a tile whose largest count reaches the threshold, an
-  // inner walk over its cells. Empty tiles (most of free space) cost one step each.
+  const double tdx = dx != 0.0 ? L / std::abs(dx) : kInf, tdy = dy != 0.0 ? L / std::abs(dy) : kInf;
+  const double cdx = dx != 0.0 ? cell_ / std::abs(dx) : kInf, cdy = dy != 0.0 ? cell_ / std::abs(dy) : kInf;
+  // Outer walk over tiles; inside a tile whose largest count reaches the threshold, an inner
+  // walk over its cells. Empty tiles (most of free space) cost one step each.
   std::int64_t tx = std::clamp(cell_of(ox + dx * t0, L), tx0_, tx0_ + tnx_ - 1);
   std::int64_t ty = std::clamp(cell_of(oy + dy * t0, L), ty0_, ty0_ + tny_ - 1);
-  double tmx = first_cross(ox, dx, tx, L), tmy = first_cross(oy, dy, ty, L);
-  const double tdx = dx != 0.0 ? L / std::abs(dx) : kInf, tdy = dy != 0.0 ? L / std::abs(dy) : kInf;
+  double tmx = cross(ox, dx, tx, L), tmy = cross(oy, dy, ty, L);
   double t_enter = t0;
+  bool found = false;                            // the first cell at or over threshold was met
+  double t_end = kInf, sum_w = 0.0, sum_wt = 0.0;  // the depth window after it
   while (true) {
     const double t_exit = std::min({tmx, tmy, t1});
     const Tile* t = tile(tx, ty);
@@ -152,15 +154,27 @@ double HitGrid::cast_one(double ox, double oy, double dx, double dy, double max_
       const std::int64_t bx = tx * kTile, by = ty * kTile;
       std::int64_t ix = std::clamp(cell_of(px, cell_), bx, bx + kTile - 1);
       std::int64_t iy = std::clamp(cell_of(py, cell_), by, by + kTile - 1);
-      double cmx = first_cross(ox, dx, ix, cell_), cmy = first_cross(oy, dy, iy, cell_);
-      const double cdx = dx != 0.0 ? cell_ / std::abs(dx) : kInf, cdy = dy != 0.0 ? cell_ / std::abs(dy) : kInf;
+      double cmx = cross(ox, dx, ix, cell_), cmy = cross(oy, dy, iy, cell_);
+      double t_cell = t_enter;  // where the ray entered the current cell
       while (true) {
-        if (t->c[(iy - by) * kTile + (ix - bx)] >= threshold) {
+        const std::uint16_t c = t->c[(iy - by) * kTile + (ix - bx)];
+        if (c >= threshold) {
           const double foot = ((ix + 0.5) * cell_ - ox) * dx + ((iy + 0.5) * cell_ - oy) * dy;
-          const double r = std::max(foot, 0.0);
-          return r <= max_range_m ? r : kInf;
+          if (!found) {
+            const double window = std::min(window_m + window_rel * std::max(foot, 0.0), kMaxWindow);
+            if (window <= 0.0) {
+              const double r = std::max(foot, 0.0);
+              return r <= max_range_m ? r : kInf;
+            }
+            found = true;
+            t_end = t_cell + window;
+          }
+          sum_w += c;
+          sum_wt += c * foot;
         }
-        if (std::min(cmx, cmy) > t_exit) break;
+        const double t_next = std::min(cmx, cmy);
+        if (t_next > t_exit || t_next > t_end) break;
+        t_cell = t_next;
         if (cmx < cmy) {
           ix += sx;
           cmx += cdx;
@@ -172,7 +186,7 @@ double HitGrid::cast_one(double ox, double oy, double dx, double dy, double max_
         }
       }
     }
-    if (t_exit >= t1) break;
+    if (t_exit >= t1 || t_exit > t_end) break;
     t_enter = t_exit;
     if (tmx < tmy) {
       tx += sx;
@@ -184,14 +198,17 @@ double HitGrid::cast_one(double ox, double oy, double dx, double dy, double max_
       if (ty < ty0_ || ty >= ty0_ + tny_) break;
     }
   }
-  return kInf;
+  if (!found) return kInf;
+  const double r = std::max(sum_wt / sum_w, 0.0);
+  return r <= max_range_m ? r : kInf;
 }
 
 void HitGrid::virtual_scan(double x, double y, const double* angles_rad, std::size_t n,
-                           double max_range_m, std::uint16_t threshold, double* out_m) const {
+                           double max_range_m, std::uint16_t threshold, double* out_m,
+                           double window_m, double window_rel) const {
   if (threshold == 0) throw std::invalid_argument("virtual scan threshold must be at least 1 hit");
   for (std::size_t i = 0; i < n; ++i)
-    out_m[i] = cast_one(x, y, std::cos(angles_rad[i]), std::sin(angles_rad[i]), max_range_m, threshold);
+    out_m[i] = cast_one(x, y, std::cos(angles_rad[i]), std::sin(angles_rad[i]), max_range_m, threshold, window_m, window_rel);
 }
 
 void HitGrid::window(std::int64_t ix0, std::int64_t iy0, int nx, int ny, std::uint16_t* out) const {
@@ -204,18 +221,11 @@ void HitGrid::coarsen(int factor, std::uint16_t threshold, std::int64_t cx0, std
   if (factor < 1) throw std::invalid_argument("coarsening factor must be at least 1");
   if (threshold == 0) throw std::invalid_argument("coarsening threshold must be at least 1 hit");
   std::fill(out, out + static_cast<std::size_t>(cnx) * cny, 0);
-  for (std::int64_t j = 0; j < tny_; ++j)
-    for (std::int64_t i = 0; i < tnx_; ++i) {
-      const Tile* t = tiles_[static_cast<std::size_t>(j * tnx_ + i)].get();
-      if (t == nullptr || t->max < threshold) continue;
-      const std::int64_t bx = (tx0_ + i) * kTile, by = (ty0_ + j) * kTile;
-      for (int ly = 0; ly < kTile; ++ly)
-        for (int lx = 0; lx < kTile; ++lx) {
-          if (t->c[ly * kTile + lx] < threshold) continue;
-          const std::int64_t cx = floor_div(bx + lx, factor) - cx0, cy = floor_div(by + ly, factor) - cy0;
-          if (cx >= 0 && cy >= 0 && cx < cnx && cy < cny) out[static_cast<std::size_t>(cy) * cnx + cx] = 1;
-        }
-    }
+  for_each_hit(threshold, cx0 * factor, cy0 * factor, (cx0 + cnx) * factor - 1, (cy0 + cny) * factor - 1,
+               [&](std::int64_t ix, std::int64_t iy, std::uint16_t) {
+                 const std::int64_t cx = floor_div(ix, factor) - cx0, cy = floor_div(iy, factor) - cy0;
+                 out[static_cast<std::size_t>(cy) * cnx + cx] = 1;
+               });
 }
 
 std::size_t HitGrid::allocated_tiles() const {

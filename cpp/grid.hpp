@@ -35,9 +35,17 @@ class HitGrid {
 
   // Casts n rays from (x, y) at global angles angles_rad[i] to the first cell whose count
   // reaches threshold; out_m[i] is the distance along the ray to the foot of that cell's
-  // centre, or +inf when none lies within max_range_m.
+  // centre, or +inf when none lies within max_range_m. With a window (window_m +
+  // window_rel * that distance, at most 1 m) > 0 the range is the hit-weighted mean foot of the cells
+  // at or over threshold within the window past the first one's entry: the middle of a
+  // wall that noisy scans drew thick, rather than its near edge.
   void virtual_scan(double x, double y, const double* angles_rad, std::size_t n,
-                    double max_range_m, std::uint16_t threshold, double* out_m) const;
+                    double max_range_m, std::uint16_t threshold, double* out_m,
+                    double window_m = 0.0, double window_rel = 0.0) const;
+
+  // One virtual ray along the unit direction (dx, dy); see virtual_scan.
+  double cast_one(double x, double y, double dx, double dy, double max_range_m,
+                  std::uint16_t threshold, double window_m = 0.0, double window_rel = 0.0) const;
 
   // Hit counts of the window of nx x ny cells starting at cell (ix0, iy0), row-major with
   // row 0 at iy0 (the lowest y); zero where nothing was seen.
@@ -49,6 +57,29 @@ class HitGrid {
   void coarsen(int factor, std::uint16_t threshold, std::int64_t cx0, std::int64_t cy0, int cnx,
                int cny, std::uint8_t* out) const;
 
+  // Calls fn(ix, iy, count) for every cell at or over threshold inside the cell window
+  // [ix0, ix1] x [iy0, iy1]; only allocated tiles that overlap it are visited.
+  template <class Fn>
+  void for_each_hit(std::uint16_t threshold, std::int64_t ix0, std::int64_t iy0, std::int64_t ix1,
+                    std::int64_t iy1, Fn&& fn) const {
+    for (std::int64_t j = 0; j < tny_; ++j) {
+      const std::int64_t by = (ty0_ + j) * kTile;
+      if (by > iy1 || by + kTile - 1 < iy0) continue;
+      for (std::int64_t i = 0; i < tnx_; ++i) {
+        const std::int64_t bx = (tx0_ + i) * kTile;
+        if (bx > ix1 || bx + kTile - 1 < ix0) continue;
+        const Tile* t = tiles_[static_cast<std::size_t>(j * tnx_ + i)].get();
+        if (t == nullptr || t->max < threshold) continue;
+        for (int ly = 0; ly < kTile; ++ly)
+          for (int lx = 0; lx < kTile; ++lx) {
+            const std::uint16_t c = t->c[ly * kTile + lx];
+            const std::int64_t ix = bx + lx, iy = by + ly;
+            if (c >= threshold && ix >= ix0 && ix <= ix1 && iy >= iy0 && iy <= iy1) fn(ix, iy, c);
+          }
+      }
+    }
+  }
+
   // Cells ever hit span [min_ix, max_ix] x [min_iy, max_iy]; empty() until the first hit.
   bool empty() const { return !any_hit_; }
   std::int64_t min_ix() const { return min_ix_; }
@@ -56,6 +87,8 @@ class HitGrid {
   std::int64_t max_ix() const { return max_ix_; }
   std::int64_t max_iy() const { return max_iy_; }
   std::size_t allocated_tiles() const;
+  // Hits added so far (saturated ones included): tells a cache built from the grid its age.
+  std::uint64_t hits_added() const { return hits_added_; }
 
  private:
   struct Tile {
@@ -65,15 +98,13 @@ class HitGrid {
   const Tile* tile(std::int64_t tx, std::int64_t ty) const;
   Tile& tile_for_write(std::int64_t tx, std::int64_t ty);
   void grow_to(std::int64_t tx, std::int64_t ty);
-  double cast_one(double x, double y, double dx, double dy, double max_range_m,
-                  std::uint16_t threshold) const;
-
   double cell_;
   // Tile (tx, ty) lives at tiles_[(ty - ty0_) * tnx_ + (tx - tx0_)] when inside the table.
   std::int64_t tx0_ = 0, ty0_ = 0;
   std::int64_t tnx_ = 0, tny_ = 0;
   std::vector<std::unique_ptr<Tile>> tiles_;
   bool any_hit_ = false;
+  std::uint64_t hits_added_ = 0;
   std::int64_t min_ix_ = 0, min_iy_ = 0, max_ix_ = -1, max_iy_ = -1;
 };
 

@@ -72,6 +72,46 @@ class GridSettings(_Settings):
     hit_threshold: int = Field(1, ge=1, le=65535, description="hits a cell needs to count as an obstacle in virtual scans and coarse grids")
 
 
+class MatcherSettings(_Settings):
+    """The scan matcher (the paper's Algorithm 1) and what rotornav adds to it."""
+
+    step_xy_m: float = Field(0.05, gt=0, le=5, description="first pattern-search step in x and y, m")
+    step_psi_deg: float = Field(1.0, gt=0, le=45, description="first pattern-search step in heading, deg")
+    max_step_xy_m: float = Field(0.4, gt=0, le=10, description="largest step in x and y after growing, m")
+    max_step_psi_deg: float = Field(6.0, gt=0, le=90, description="largest heading step after growing, deg")
+    tol_xy_m: float = Field(0.0005, gt=0, le=0.5, description="the search ends when the x and y steps are below this, m")
+    tol_psi_deg: float = Field(0.01, gt=0, le=5, description="... and the heading step below this, deg")
+    grow: float = Field(2.0, ge=1, le=10, description="step factor after a successful move")
+    shrink: float = Field(0.5, gt=0, lt=1, description="step factor after a failed move")
+    max_evaluations: int = Field(400, ge=10, le=100000, description="objective evaluations per search pass")
+    sigma_m: float = Field(0.01, gt=0, le=1, description="expected range error, one sigma: a constant part, m ...")
+    sigma_rel: float = Field(0.015, ge=0, le=0.5, description="... plus this fraction of the range; errors are scored in these sigmas")
+    gate: float = Field(3.0, gt=0, le=100, description="errors beyond this many sigmas count as this: outliers and occlusions")
+    jump_m: float = Field(0.1, gt=0, le=10, description="no interpolation across a virtual-scan jump larger than this, m")
+    norm: Literal["l1", "l2"] = Field("l1", description="error norm: l1 (mean absolute) or l2 (mean squared)")
+    first_stride: int = Field(2, ge=1, le=64, description="the first search pass uses every k-th beam, each re-cast halves k, the last pass uses all")
+    min_points: int = Field(20, ge=3, le=100000, description="fewer points common to both scans: no match")
+    virtual_window_m: float = Field(0.03, ge=0, le=1, description="0 (with virtual_window_rel 0): a virtual ray ends at the first hit cell, as in the paper; > 0: at the hit-weighted middle of the cells within this depth, m")
+    virtual_window_rel: float = Field(0.15, ge=0, le=1, description="... plus this fraction of the range: a wall thickened by range noise is crossed whole")
+    recasts: int = Field(2, ge=0, le=10, description="re-cast the virtual scan at the improved estimate and search again this often; 0 is the paper's Algorithm 1")
+    coarse_xy_m: float = Field(0.0, ge=0, le=10, description="half-width of the correlative coarse start in x and y, m; 0 turns it off")
+    coarse_psi_deg: float = Field(0.0, ge=0, le=180, description="half-width of the coarse start in heading, deg")
+    coarse_res_m: float = Field(0.05, gt=0, le=1, description="lattice step (and likelihood-field cell) of the coarse start, m; rounded to a multiple of the grid cell")
+    coarse_res_psi_deg: float = Field(1.0, gt=0, le=10, description="heading step of the coarse start, deg")
+    coarse_max_range_m: float = Field(20.0, gt=0, le=1000, description="beams longer than this are left out of the coarse start, m")
+    coarse_stride: int = Field(2, ge=1, le=64, description="the coarse start uses every k-th beam")
+    coarse_refresh_m: float = Field(2.0, gt=0, le=100, description="rebuild the coarse start's likelihood field when the guess is this far from where it was built, m")
+    coarse_refresh_hits: int = Field(20000, ge=1, description="... or when this many hits were added to the grid since")
+
+
+class SlamSettings(_Settings):
+    """Model-free SLAM: when a match counts, and the matcher's settings."""
+
+    max_error: float = Field(1.2, gt=0, le=100, description="a match is good, and updates the map, when its mean truncated range error is below this many sigmas")
+    min_inlier_fraction: float = Field(0.5, ge=0, le=1, description="... and at least this share of its common points lie within the gate")
+    matcher: MatcherSettings = Field(default_factory=MatcherSettings)
+
+
 class VehicleSettings(_Settings):
     """Outer dimensions of the vehicle; defaults: Blade SR as in the paper's setup."""
 
@@ -100,6 +140,7 @@ class Settings(_Settings):
 
     laser: LaserSettings = Field(default_factory=LaserSettings)
     grid: GridSettings = Field(default_factory=GridSettings)
+    slam: SlamSettings = Field(default_factory=SlamSettings)
     vehicle: VehicleSettings = Field(default_factory=VehicleSettings)
     world: WorldSettings = Field(default_factory=WorldSettings)
 

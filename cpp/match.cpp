@@ -1,0 +1,269 @@
+#include "match.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+namespace rotornav {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Point {
+  double x, y;  // sensor frame, m
+};
+
+struct Objective {
+  double value = kInf;  // mean truncated norm over the common points
+  int points = 0;
+  int inliers = 0;
+  double inlier_sq = 0.0;  // sum of squared inlier range errors, m^2
+  double inlier_u = 0.0;   // sum of inlier errors in sigmas
+};
+
+// atan2 to about 1e-5 rad (a 7th-order minimax polynomial on [0, 1]), a third of the cost of
+// std::atan2; the error is 0.2 % of a 0.25 deg beam spacing.
+inline double fast_atan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double mx = std::max(ax, ay), mn = std::min(ax, ay);
+  if (mx == 0.0) return 0.0;
+  const double a = mn / mx, s = a * a;
+  double r = ((-0.0464964749 * s + 0.15931422) * s - 0.327622764) * s * a + a;
+  if (ay > ax) r = 1.57079637 - r;
+  if (x < 0) r = 3.14159274 - r;
+  return y < 0 ? -r : r;
+}
+
+// Steps 6 to 8 of Algorithm 1 for one candidate shift: roto-translate the real points into
+// the guess frame, look up the virtual scan at each point's bearing, and average the
+// truncated range error over the points both scans cover.
+class ShiftObjective {
+ public:
+  ShiftObjective(const std::vector<Point>& pts, const std::vector<double>& virt, double angle_min,
+                 double increment, const MatchSettings& s, std::size_t stride)
+      : pts_(pts), virt_(virt), a0_(angle_min), s_(s), stride_(stride),
+        inv_inc_(1.0 / increment) {}
+
+  Objective operator()(double dx, double dy, double dpsi) const {
+    const double c = std::cos(dpsi), sn = std::sin(dpsi);
+    const double n_last = static_cast<double>(virt_.size() - 1);
+    Objective o;
+    double sum = 0.0;
+    for (std::size_t k = 0; k < pts_.size(); k += stride_) {
+      const Point& p = pts_[k];
+      const double x = c * p.x - sn * p.y + dx, y = sn * p.x + c * p.y + dy;
+      const double r = std::sqrt(x * x + y * y);
+      const double f = (fast_atan2(y, x) - a0_) * inv_inc_;  // fractional beam index in the guess scan
+      if (!(f >= 0.0 && f <= n_last)) continue;              // outside the virtual field of view
+      const std::size_t i0 = static_cast<std::size_t>(f);
+      const std::size_t i1 = std::min(i0 + 1, virt_.size() - 1);
+      const double w = f - static_cast<double>(i0);
+      const double v0 = virt_[i0], v1 = virt_[i1];
+      double v;
+      if (std::isfinite(v0) && std::isfinite(v1) && std::abs(v0 - v1) < s_.jump_m) v = v0 + w * (v1 - v0);
+      else v = (w < 0.5 ? v0 : v1);
+      if (!std::isfinite(v)) continue;  // the map shows nothing there: not common to both scans
+      const double e = std::abs(r - v);
+      const double u = e / (s_.sigma_m + s_.sigma_rel * r);  // in sigmas of the range noise
+      const double t = std::min(u, s_.gate);
+      sum += s_.norm == 2 ? t * t : t;
+      ++o.points;
+      if (u < s_.gate) {
+        ++o.inliers;
+        o.inlier_sq += e * e;
+        o.inlier_u += u;
+      }
+    }
+    if (o.points * static_cast<int>(stride_) >= s_.min_points) o.value = sum / o.points;
+    return o;
+  }
+
+ private:
+  const std::vector<Point>& pts_;
+  const std::vector<double>& virt_;
+  double a0_;
+  const MatchSettings& s_;
+  std::size_t stride_;
+  double inv_inc_;
+};
+
+// Adaptive direct search: each axis tries a step either way; success moves and grows the
+// step, failure shrinks it; the search ends when every step is below its tolerance.
+struct SearchResult {
+  double shift[3] = {0, 0, 0};
+  Objective best;
+  int evaluations = 0;
+};
+
+SearchResult pattern_search(const ShiftObjective& f, const double first_step[3], const MatchSettings& s) {
+  SearchResult r;
+  r.best = f(0, 0, 0);
+  r.evaluations = 1;
+  if (!std::isfinite(r.best.value)) return r;
+  double h[3] = {first_step[0], first_step[1], first_step[2]};
+  const double tol[3] = {s.tol_xy_m, s.tol_xy_m, s.tol_psi_rad};
+  const double hmax[3] = {s.max_step_xy_m, s.max_step_xy_m, s.max_step_psi_rad};
+  while (r.evaluations < s.max_evaluations) {
+    bool active = false;
+    for (int k = 0; k < 3 && r.evaluations < s.max_evaluations; ++k) {
+      if (h[k] < tol[k]) continue;
+      active = true;
+      bool moved = false;
+      for (int sign : {1, -1}) {
+        double c[3] = {r.shift[0], r.shift[1], r.shift[2]};
+        c[k] += sign * h[k];
+        const Objective o = f(c[0], c[1], c[2]);
+        ++r.evaluations;
+        if (o.value < r.best.value) {
+          r.best = o;
+          std::copy(c, c + 3, r.shift);
+          h[k] = std::min(h[k] * s.grow, hmax[k]);
+          moved = true;
+          break;
+        }
+      }
+      if (!moved) h[k] *= s.shrink;
+    }
+    if (!active) break;
+  }
+  return r;
+}
+
+// Compose pose (x, y, psi) with a shift given in its own frame.
+void compose(double& x, double& y, double& psi, const double shift[3]) {
+  const double c = std::cos(psi), sn = std::sin(psi);
+  x += c * shift[0] - sn * shift[1];
+  y += sn * shift[0] + c * shift[1];
+  psi = std::remainder(psi + shift[2], 2.0 * M_PI);
+}
+
+// Correlative search: every heading and translation on a lattice around the guess, scored
+// on the likelihood field; the best one starts the pattern search.
+double coarse_start(const LikelihoodField& field, const std::vector<Point>& pts, double& gx, double& gy,
+                    double& gpsi, const MatchSettings& s) {
+  const double res = field.res_m();
+  std::vector<Point> use;
+  for (std::size_t i = 0; i < pts.size(); i += static_cast<std::size_t>(std::max(1, s.coarse_stride))) {
+    if (std::hypot(pts[i].x, pts[i].y) <= s.coarse_max_range_m) use.push_back(pts[i]);
+  }
+  if (use.empty()) return -1.0;
+  const int wcells = static_cast<int>(std::ceil(s.coarse_xy_m / res));
+  const int nrot = static_cast<int>(std::ceil(s.coarse_psi_rad / s.coarse_res_psi_rad));
+  double best = -1.0, bx = gx, by = gy, bpsi = gpsi;
+  std::vector<int> ci(use.size()), cj(use.size());
+  // Headings in the order 0, +1, -1, +2, ... steps so that ties keep the one nearest the guess.
+  for (int kk = 0; kk <= 2 * nrot; ++kk) {
+    const int k = (kk % 2 == 1) ? (kk + 1) / 2 : -(kk / 2);
+    const double psi = gpsi + k * s.coarse_res_psi_rad;
+    const double c = std::cos(psi), sn = std::sin(psi);
+    for (std::size_t p = 0; p < use.size(); ++p) {
+      ci[p] = field.col(gx + c * use[p].x - sn * use[p].y);
+      cj[p] = field.row(gy + sn * use[p].x + c * use[p].y);
+    }
+    for (int dj = -wcells; dj <= wcells; ++dj)
+      for (int di = -wcells; di <= wcells; ++di) {
+        double score = 0.0;
+        for (std::size_t p = 0; p < use.size(); ++p) score += field.at(ci[p] + di, cj[p] + dj);
+        // Strictly better, or as good and nearer the guess in translation.
+        const bool nearer = std::abs(score - best) < 1e-9 &&
+                            std::hypot(di * res, dj * res) < std::hypot(bx - gx, by - gy) - 1e-12;
+        if (score > best + 1e-9 || nearer) {
+          best = score;
+          bx = gx + di * res;
+          by = gy + dj * res;
+          bpsi = psi;
+        }
+      }
+  }
+  gx = bx;
+  gy = by;
+  gpsi = bpsi;
+  return best / static_cast<double>(use.size());
+}
+
+}  // namespace
+
+void LikelihoodField::build(const HitGrid& grid, double cx, double cy, double reach_m, double res_m,
+                            std::uint16_t threshold) {
+  const int factor = std::max(1, static_cast<int>(std::lround(res_m / grid.cell_m())));
+  res_ = factor * grid.cell_m();
+  cx_ = cx;
+  cy_ = cy;
+  reach_ = reach_m;
+  x0_ = static_cast<std::int64_t>(std::floor((cx - reach_m) / res_));
+  y0_ = static_cast<std::int64_t>(std::floor((cy - reach_m) / res_));
+  side_ = static_cast<int>(std::ceil(2 * reach_m / res_)) + 1;
+  constexpr int kBlur = 2;  // kernel radius in cells
+  float kernel[2 * kBlur + 1][2 * kBlur + 1];
+  for (int j = -kBlur; j <= kBlur; ++j)
+    for (int i = -kBlur; i <= kBlur; ++i) kernel[j + kBlur][i + kBlur] = static_cast<float>(std::exp(-0.5 * (i * i + j * j)));
+  std::vector<std::uint8_t> occ(static_cast<std::size_t>(side_) * side_, 0);
+  grid.coarsen(factor, threshold, x0_, y0_, side_, side_, occ.data());
+  v_.assign(static_cast<std::size_t>(side_) * side_, 0.0f);
+  for (int cyi = 0; cyi < side_; ++cyi)
+    for (int cxi = 0; cxi < side_; ++cxi) {
+      if (!occ[static_cast<std::size_t>(cyi) * side_ + cxi]) continue;
+      for (int j = std::max(-kBlur, -cyi); j <= std::min(kBlur, side_ - 1 - cyi); ++j)
+        for (int i = std::max(-kBlur, -cxi); i <= std::min(kBlur, side_ - 1 - cxi); ++i) {
+          float& f = v_[static_cast<std::size_t>(cyi + j) * side_ + cxi + i];
+          f = std::max(f, kernel[j + kBlur][i + kBlur]);
+        }
+    }
+}
+
+MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const double* ranges,
+                       std::size_t n, double angle_min, double increment, double range_min,
+                       double range_max, double gx, double gy, double gpsi, const MatchSettings& s) {
+  if (n < 2) throw std::invalid_argument("a scan needs at least two beams to match");
+  if (s.threshold == 0) throw std::invalid_argument("match threshold must be at least 1 hit");
+  MatchResult out;
+  // Step 2: the real scan's valid points, in the sensor frame.
+  std::vector<Point> pts;
+  pts.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = ranges[i];
+    if (!std::isfinite(r) || r < range_min || r > range_max) continue;
+    const double a = angle_min + static_cast<double>(i) * increment;
+    pts.push_back({r * std::cos(a), r * std::sin(a)});
+  }
+  out.valid_points = static_cast<int>(pts.size());
+  double x = gx, y = gy, psi = gpsi;
+  if ((s.coarse_xy_m > 0.0 || s.coarse_psi_rad > 0.0) && field != nullptr && !field->empty())
+    out.coarse_score = coarse_start(*field, pts, x, y, psi, s);
+
+  std::vector<double> angles(n), virt(n);
+  double step[3] = {s.step_xy_m, s.step_xy_m, s.step_psi_rad};
+  for (int pass = 0; pass <= s.recasts; ++pass) {
+    // Step 3: the virtual scan at the current estimate, at the real scan's bearings.
+    for (std::size_t i = 0; i < n; ++i) angles[i] = psi + angle_min + static_cast<double>(i) * increment;
+    grid.virtual_scan(x, y, angles.data(), n, s.max_range_m, s.threshold, virt.data(), s.virtual_window_m, s.virtual_window_rel);
+    // Steps 5 to 10: search the shift.
+    const std::size_t stride = static_cast<std::size_t>(std::max(1, s.first_stride >> pass));
+    const ShiftObjective f(pts, virt, angle_min, increment, s, pass == s.recasts ? 1 : stride);
+    const SearchResult r = pattern_search(f, step, s);
+    out.iterations += r.evaluations;
+    out.passes = pass + 1;
+    out.error = r.best.value;
+    out.points = r.best.points;
+    out.inliers = r.best.inliers;
+    out.inlier_rms_m = r.best.inliers > 0 ? std::sqrt(r.best.inlier_sq / r.best.inliers) : kInf;
+    out.inlier_error = r.best.inliers > 0 ? r.best.inlier_u / r.best.inliers : kInf;
+    if (!std::isfinite(r.best.value)) break;
+    compose(x, y, psi, r.shift);
+    // A pass that barely moved needs no re-cast; later passes start from small steps.
+    if (std::abs(r.shift[0]) < s.tol_xy_m * 4 && std::abs(r.shift[1]) < s.tol_xy_m * 4 &&
+        std::abs(r.shift[2]) < s.tol_psi_rad * 4)
+      break;
+    step[0] = step[1] = std::max(s.tol_xy_m * 8, std::min(s.step_xy_m, 0.25 * std::hypot(r.shift[0], r.shift[1]) + s.tol_xy_m * 8));
+    step[2] = std::max(s.tol_psi_rad * 8, std::min(s.step_psi_rad, 0.25 * std::abs(r.shift[2]) + s.tol_psi_rad * 8));
+  }
+  out.x = x;
+  out.y = y;
+  out.psi = psi;
+  return out;
+}
+
+}  // namespace rotornav

@@ -1,0 +1,95 @@
+// The paper's scan matcher (Algorithm 1): a real scan against virtual scans of the hit grid,
+// searched by an adaptive pattern search, with an optional correlative coarse start.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "grid.hpp"
+
+namespace rotornav {
+
+struct MatchSettings {
+  // Adaptive direct search over the shift (dx, dy, dpsi) of the true pose in the guess frame.
+  double step_xy_m = 0.05;        // first step in x and y
+  double step_psi_rad = 0.0175;   // first step in heading
+  double max_step_xy_m = 0.4;     // a step grows on success up to this
+  double max_step_psi_rad = 0.1;
+  double tol_xy_m = 0.0005;       // the search ends when every step is below its tolerance
+  double tol_psi_rad = 0.0002;
+  double grow = 2.0;              // step factor after a successful move
+  double shrink = 0.5;            // step factor after a failed one
+  int max_evaluations = 400;      // per search pass
+  // Filters and norm of step 7 and 8.
+  double sigma_m = 0.01;          // expected range error, one sigma: a constant part ...
+  double sigma_rel = 0.015;       // ... plus this fraction of the range; errors are scored in sigmas
+  double gate = 3.0;              // errors beyond this many sigmas count as this (outliers, occlusions)
+  double jump_m = 0.1;            // no interpolation across a virtual-scan jump larger than this
+  int norm = 1;                   // 1: mean absolute error, 2: mean squared error
+  int first_stride = 2;           // the first pass uses every k-th beam, each re-cast halves k
+  int min_points = 20;            // fewer common points: no match
+  // Virtual scans.
+  std::uint16_t threshold = 1;    // hits that make a cell an obstacle
+  double virtual_window_m = 0.03;   // > 0: hit-weighted mean depth over this window past the first cell
+  double virtual_window_rel = 0.15; // ... plus this fraction of the range
+  double max_range_m = 30.0;      // virtual rays end here
+  int recasts = 2;                // re-cast at the improved estimate and search again (0: Algorithm 1)
+  // Correlative coarse start, for large initial errors; disabled when coarse_xy_m <= 0.
+  double coarse_xy_m = 0.0;       // half-width of the translation window
+  double coarse_psi_rad = 0.0;    // half-width of the heading window
+  double coarse_res_psi_rad = 0.0175;  // heading step; the translation step is the field's cell
+  double coarse_max_range_m = 20.0;  // beams beyond this are not used in the coarse start
+  int coarse_stride = 2;          // every k-th beam in the coarse start
+};
+
+// A blurred occupancy of the grid at a coarse cell (exp(-d^2 / 2 cell^2) of the distance d
+// to the nearest obstacle cell, within two cells) over a square around a centre: the score
+// of the correlative coarse start. Built from the grid now and then, not per scan.
+class LikelihoodField {
+ public:
+  // Builds the field over centre +- reach_m with cells of about res_m (a whole multiple of
+  // the grid cell), from grid cells at or over threshold.
+  void build(const HitGrid& grid, double cx, double cy, double reach_m, double res_m,
+             std::uint16_t threshold);
+  bool empty() const { return side_ == 0; }
+  double res_m() const { return res_; }
+  double center_x() const { return cx_; }
+  double center_y() const { return cy_; }
+  double reach_m() const { return reach_; }
+  // Field value at cell (i, j) of the square (0 outside).
+  float at(int i, int j) const {
+    return (i >= 0 && j >= 0 && i < side_ && j < side_) ? v_[static_cast<std::size_t>(j) * side_ + i] : 0.0f;
+  }
+  // Cell indices of point (x, y).
+  int col(double x) const { return static_cast<int>(std::floor(x / res_) - x0_); }
+  int row(double y) const { return static_cast<int>(std::floor(y / res_) - y0_); }
+
+ private:
+  double res_ = 0, cx_ = 0, cy_ = 0, reach_ = 0;
+  std::int64_t x0_ = 0, y0_ = 0;  // coarse cell index of the square's corner
+  int side_ = 0;
+  std::vector<float> v_;
+};
+
+struct MatchResult {
+  double x = 0, y = 0, psi = 0;   // estimated pose, global frame
+  double error = 0;               // the objective at the estimate: mean truncated error, in sigmas
+  double inlier_rms_m = 0;        // RMS range error of the points within the gate, m
+  double inlier_error = 0;        // mean error of the points within the gate, in sigmas
+  int points = 0;                 // common points used at the estimate
+  int inliers = 0;                // of which within the gate
+  int valid_points = 0;           // valid beams in the real scan
+  int iterations = 0;             // objective evaluations, all passes
+  int passes = 0;                 // search passes (1 + re-casts done)
+  double coarse_score = -1;       // fraction of likelihood of the coarse start (-1: not run)
+};
+
+// Matches a scan (beam i at angle_min + i * increment in the sensor frame) against the grid,
+// starting from the guessed pose (gx, gy, gpsi). The coarse start runs when its window is
+// set and a non-empty field is given.
+MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const double* ranges,
+                       std::size_t n, double angle_min, double increment, double range_min,
+                       double range_max, double gx, double gy, double gpsi, const MatchSettings& s);
+
+}  // namespace rotornav

@@ -1,0 +1,97 @@
+"""ScanMatcher: the paper's Algorithm 1 (scan against virtual scans of the hit grid), in C++."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from rotornav import _core
+from rotornav.config import MatcherSettings
+from rotornav.geometry import Pose2
+from rotornav.sensors.laser import LaserScan
+from rotornav.slam.grid import OccupancyGrid
+
+
+@dataclass(frozen=True)
+class MatchResult:
+    """What a match found. Errors are range errors in m; counts are beams."""
+
+    pose: Pose2            # estimated sensor pose, global frame
+    error: float           # mean truncated range error in sigmas (the objective) at the estimate; inf: no match
+    inlier_rms_m: float    # RMS range error of the common points within the gate, m
+    inlier_error: float    # mean error of the common points within the gate, in sigmas
+    points: int            # points common to the real and the virtual scan
+    inliers: int           # of which within the gate
+    valid_points: int      # valid beams of the real scan
+    iterations: int        # objective evaluations, all passes
+    passes: int            # search passes: 1 + re-casts done
+    coarse_score: float    # mean likelihood at the coarse start's best pose; -1 when not run
+
+    @property
+    def inlier_fraction(self) -> float:
+        return self.inliers / self.points if self.points else 0.0
+
+
+def core_settings(s: MatcherSettings, threshold: int, max_range_m: float) -> _core.MatchSettings:
+    """The C++ settings struct from the pydantic model (degrees become radians)."""
+    c = _core.MatchSettings()
+    c.step_xy_m, c.step_psi_rad = s.step_xy_m, math.radians(s.step_psi_deg)
+    c.max_step_xy_m, c.max_step_psi_rad = s.max_step_xy_m, math.radians(s.max_step_psi_deg)
+    c.tol_xy_m, c.tol_psi_rad = s.tol_xy_m, math.radians(s.tol_psi_deg)
+    c.grow, c.shrink, c.max_evaluations = s.grow, s.shrink, s.max_evaluations
+    c.sigma_m, c.sigma_rel, c.gate = s.sigma_m, s.sigma_rel, s.gate
+    c.jump_m, c.norm, c.min_points = s.jump_m, 1 if s.norm == "l1" else 2, s.min_points
+    c.threshold, c.virtual_window_m, c.max_range_m, c.recasts = threshold, s.virtual_window_m, max_range_m, s.recasts
+    c.virtual_window_rel, c.first_stride = s.virtual_window_rel, s.first_stride
+    c.coarse_xy_m, c.coarse_psi_rad = s.coarse_xy_m, math.radians(s.coarse_psi_deg)
+    c.coarse_res_psi_rad = math.radians(s.coarse_res_psi_deg)
+    c.coarse_max_range_m, c.coarse_stride = s.coarse_max_range_m, s.coarse_stride
+    return c
+
+
+class ScanMatcher:
+    """Finds the pose at which a real scan best fits virtual scans of the grid.
+
+    Starting from a guess it casts a virtual scan, roto-translates the real scan by a
+    candidate shift into the guess's polar frame, keeps the points both scans cover,
+    scores the truncated range error, and searches the shift by an adaptive pattern
+    search; with ``recasts`` > 0 it re-casts at the improved estimate and searches again,
+    and with a coarse window it first runs a correlative search around the guess.
+    """
+
+    def __init__(self, settings: MatcherSettings | None = None, **fields) -> None:
+        if settings is not None and fields:
+            raise TypeError("pass either a MatcherSettings or its fields, not both")
+        self.settings = settings if settings is not None else MatcherSettings(**fields)
+        self._field = _core.LikelihoodField()
+        self._field_grid = None  # the grid the field was built from ...
+        self._field_hits = 0  # ... and how many hits it held then
+
+    @property
+    def coarse(self) -> bool:
+        """True when the correlative coarse start runs before the pattern search."""
+        return self.settings.coarse_xy_m > 0 or self.settings.coarse_psi_deg > 0
+
+    def _likelihood_field(self, grid: OccupancyGrid, guess: Pose2):
+        """The coarse start's field, rebuilt when the guess left its area or the map grew."""
+        s = self.settings
+        cx, cy = self._field.center if not self._field.empty else (math.inf, math.inf)
+        stale = (
+            self._field_grid is not grid
+            or math.hypot(guess.x - cx, guess.y - cy) > s.coarse_refresh_m
+            or grid._grid.hits_added - self._field_hits > s.coarse_refresh_hits
+        )
+        if stale:
+            reach = s.coarse_max_range_m + s.coarse_xy_m + s.coarse_refresh_m
+            self._field.build(grid._grid, guess.x, guess.y, reach, s.coarse_res_m, grid.hit_threshold)
+            self._field_grid, self._field_hits = grid, grid._grid.hits_added
+        return self._field
+
+    def match(self, scan: LaserScan, guess: Pose2, grid: OccupancyGrid) -> MatchResult:
+        """Matches ``scan`` against ``grid`` from ``guess`` (global frame)."""
+        c = core_settings(self.settings, grid.hit_threshold, scan.range_max)
+        field = self._likelihood_field(grid, guess) if self.coarse else None
+        r = _core.match_scan(grid._grid, field, scan.ranges, scan.angle_min, scan.angle_increment,
+                             scan.range_min, scan.range_max, guess.x, guess.y, guess.psi, c)
+        return MatchResult(Pose2(r.x, r.y, r.psi), r.error, r.inlier_rms_m, r.inlier_error, r.points, r.inliers,
+                           r.valid_points, r.iterations, r.passes, r.coarse_score)
