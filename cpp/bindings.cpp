@@ -190,6 +190,7 @@ NB_MODULE(_core, m) {
       .def_rw("coarse_res_psi_rad", &MatchSettings::coarse_res_psi_rad)
       .def_rw("coarse_max_range_m", &MatchSettings::coarse_max_range_m)
       .def_rw("coarse_stride", &MatchSettings::coarse_stride)
+      .def_rw("coarse_candidates", &MatchSettings::coarse_candidates)
       ;
 
   nb::class_<MatchResult>(m, "MatchResult")

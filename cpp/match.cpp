@@ -140,21 +140,46 @@ void compose(double& x, double& y, double& psi, const double shift[3]) {
   psi = std::remainder(psi + shift[2], 2.0 * M_PI);
 }
 
+struct Candidate {
+  double score, x, y, psi;
+};
+
 // Correlative search: every heading and translation on a lattice around the guess, scored
-// on the likelihood field; the best one starts the pattern search.
-double coarse_start(const LikelihoodField& field, const std::vector<Point>& pts, double& gx, double& gy,
-                    double& gpsi, const MatchSettings& s) {
+// on the likelihood field. Returns the best `keep` poses, best first, each at least two
+// lattice steps (in translation or heading) from the ones before it.
+std::vector<Candidate> coarse_start(const LikelihoodField& field, const std::vector<Point>& pts, double gx,
+                                    double gy, double gpsi, const MatchSettings& s) {
   const double res = field.res_m();
   std::vector<Point> use;
   for (std::size_t i = 0; i < pts.size(); i += static_cast<std::size_t>(std::max(1, s.coarse_stride))) {
     if (std::hypot(pts[i].x, pts[i].y) <= s.coarse_max_range_m) use.push_back(pts[i]);
   }
-  if (use.empty()) return -1.0;
+  if (use.empty()) return {};
   const int wcells = static_cast<int>(std::ceil(s.coarse_xy_m / res));
   const int nrot = static_cast<int>(std::ceil(s.coarse_psi_rad / s.coarse_res_psi_rad));
-  double best = -1.0, bx = gx, by = gy, bpsi = gpsi;
+  const std::size_t keep = static_cast<std::size_t>(std::max(1, s.coarse_candidates));
+  std::vector<Candidate> best;  // sorted by score, best first
+  auto distinct = [&](const Candidate& a, const Candidate& b) {
+    return std::hypot(a.x - b.x, a.y - b.y) > 2.5 * res ||
+           std::abs(std::remainder(a.psi - b.psi, 2 * M_PI)) > 2.5 * s.coarse_res_psi_rad;
+  };
+  auto offer = [&](const Candidate& c) {
+    if (best.size() == keep && c.score <= best.back().score + 1e-9) return;
+    for (std::size_t i = 0; i < best.size(); ++i) {
+      if (!distinct(c, best[i])) {
+        if (c.score <= best[i].score + 1e-9) return;  // a better neighbour is kept already
+        best.erase(best.begin() + static_cast<std::ptrdiff_t>(i));
+        break;
+      }
+    }
+    best.insert(std::upper_bound(best.begin(), best.end(), c,
+                                 [](const Candidate& a, const Candidate& b) { return a.score > b.score; }),
+                c);
+    if (best.size() > keep) best.pop_back();
+  };
   std::vector<int> ci(use.size()), cj(use.size());
-  // Headings in the order 0, +1, -1, +2, ... steps so that ties keep the one nearest the guess.
+  // Headings in the order 0, +1, -1, +2, ... steps and translations from the centre out, so
+  // that ties keep the pose nearest the guess.
   for (int kk = 0; kk <= 2 * nrot; ++kk) {
     const int k = (kk % 2 == 1) ? (kk + 1) / 2 : -(kk / 2);
     const double psi = gpsi + k * s.coarse_res_psi_rad;
@@ -163,25 +188,52 @@ double coarse_start(const LikelihoodField& field, const std::vector<Point>& pts,
       ci[p] = field.col(gx + c * use[p].x - sn * use[p].y);
       cj[p] = field.row(gy + sn * use[p].x + c * use[p].y);
     }
-    for (int dj = -wcells; dj <= wcells; ++dj)
-      for (int di = -wcells; di <= wcells; ++di) {
-        double score = 0.0;
-        for (std::size_t p = 0; p < use.size(); ++p) score += field.at(ci[p] + di, cj[p] + dj);
-        // Strictly better, or as good and nearer the guess in translation.
-        const bool nearer = std::abs(score - best) < 1e-9 &&
-                            std::hypot(di * res, dj * res) < std::hypot(bx - gx, by - gy) - 1e-12;
-        if (score > best + 1e-9 || nearer) {
-          best = score;
-          bx = gx + di * res;
-          by = gy + dj * res;
-          bpsi = psi;
+    for (int ring = 0; ring <= wcells; ++ring)
+      for (int dj = -ring; dj <= ring; ++dj)
+        for (int di = -ring; di <= ring; ++di) {
+          if (std::max(std::abs(di), std::abs(dj)) != ring) continue;
+          double score = 0.0;
+          for (std::size_t p = 0; p < use.size(); ++p) score += field.at(ci[p] + di, cj[p] + dj);
+          offer({score / static_cast<double>(use.size()), gx + di * res, gy + dj * res, psi});
         }
-      }
   }
-  gx = bx;
-  gy = by;
-  gpsi = bpsi;
-  return best / static_cast<double>(use.size());
+  return best;
+}
+
+// The pattern search with its re-casts from one start pose (steps 3 to 10 of Algorithm 1).
+MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, std::size_t n, double angle_min,
+                   double increment, double x, double y, double psi, const MatchSettings& s) {
+  MatchResult out;
+  std::vector<double> angles(n), virt(n);
+  double step[3] = {s.step_xy_m, s.step_xy_m, s.step_psi_rad};
+  for (int pass = 0; pass <= s.recasts; ++pass) {
+    // Step 3: the virtual scan at the current estimate, at the real scan's bearings.
+    for (std::size_t i = 0; i < n; ++i) angles[i] = psi + angle_min + static_cast<double>(i) * increment;
+    grid.virtual_scan(x, y, angles.data(), n, s.max_range_m, s.threshold, virt.data(), s.virtual_window_m, s.virtual_window_rel);
+    // Steps 5 to 10: search the shift.
+    const std::size_t stride = static_cast<std::size_t>(std::max(1, s.first_stride >> pass));
+    const ShiftObjective f(pts, virt, angle_min, increment, s, pass == s.recasts ? 1 : stride);
+    const SearchResult r = pattern_search(f, step, s);
+    out.iterations += r.evaluations;
+    out.passes = pass + 1;
+    out.error = r.best.value;
+    out.points = r.best.points;
+    out.inliers = r.best.inliers;
+    out.inlier_rms_m = r.best.inliers > 0 ? std::sqrt(r.best.inlier_sq / r.best.inliers) : kInf;
+    out.inlier_error = r.best.inliers > 0 ? r.best.inlier_u / r.best.inliers : kInf;
+    if (!std::isfinite(r.best.value)) break;
+    compose(x, y, psi, r.shift);
+    // A pass that barely moved needs no re-cast; later passes start from small steps.
+    if (std::abs(r.shift[0]) < s.tol_xy_m * 4 && std::abs(r.shift[1]) < s.tol_xy_m * 4 &&
+        std::abs(r.shift[2]) < s.tol_psi_rad * 4)
+      break;
+    step[0] = step[1] = std::max(s.tol_xy_m * 8, std::min(s.step_xy_m, 0.25 * std::hypot(r.shift[0], r.shift[1]) + s.tol_xy_m * 8));
+    step[2] = std::max(s.tol_psi_rad * 8, std::min(s.step_psi_rad, 0.25 * std::abs(r.shift[2]) + s.tol_psi_rad * 8));
+  }
+  out.x = x;
+  out.y = y;
+  out.psi = psi;
+  return out;
 }
 
 }  // namespace
@@ -219,7 +271,6 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
                        double range_max, double gx, double gy, double gpsi, const MatchSettings& s) {
   if (n < 2) throw std::invalid_argument("a scan needs at least two beams to match");
   if (s.threshold == 0) throw std::invalid_argument("match threshold must be at least 1 hit");
-  MatchResult out;
   // Step 2: the real scan's valid points, in the sensor frame.
   std::vector<Point> pts;
   pts.reserve(n);
@@ -229,41 +280,24 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
     const double a = angle_min + static_cast<double>(i) * increment;
     pts.push_back({r * std::cos(a), r * std::sin(a)});
   }
-  out.valid_points = static_cast<int>(pts.size());
-  double x = gx, y = gy, psi = gpsi;
+  // The coarse start's best poses (or the guess alone); the one whose search ends lowest wins.
+  std::vector<Candidate> starts;
   if ((s.coarse_xy_m > 0.0 || s.coarse_psi_rad > 0.0) && field != nullptr && !field->empty())
-    out.coarse_score = coarse_start(*field, pts, x, y, psi, s);
-
-  std::vector<double> angles(n), virt(n);
-  double step[3] = {s.step_xy_m, s.step_xy_m, s.step_psi_rad};
-  for (int pass = 0; pass <= s.recasts; ++pass) {
-    // Step 3: the virtual scan at the current estimate, at the real scan's bearings.
-    for (std::size_t i = 0; i < n; ++i) angles[i] = psi + angle_min + static_cast<double>(i) * increment;
-    grid.virtual_scan(x, y, angles.data(), n, s.max_range_m, s.threshold, virt.data(), s.virtual_window_m, s.virtual_window_rel);
-    // Steps 5 to 10: search the shift.
-    const std::size_t stride = static_cast<std::size_t>(std::max(1, s.first_stride >> pass));
-    const ShiftObjective f(pts, virt, angle_min, increment, s, pass == s.recasts ? 1 : stride);
-    const SearchResult r = pattern_search(f, step, s);
-    out.iterations += r.evaluations;
-    out.passes = pass + 1;
-    out.error = r.best.value;
-    out.points = r.best.points;
-    out.inliers = r.best.inliers;
-    out.inlier_rms_m = r.best.inliers > 0 ? std::sqrt(r.best.inlier_sq / r.best.inliers) : kInf;
-    out.inlier_error = r.best.inliers > 0 ? r.best.inlier_u / r.best.inliers : kInf;
-    if (!std::isfinite(r.best.value)) break;
-    compose(x, y, psi, r.shift);
-    // A pass that barely moved needs no re-cast; later passes start from small steps.
-    if (std::abs(r.shift[0]) < s.tol_xy_m * 4 && std::abs(r.shift[1]) < s.tol_xy_m * 4 &&
-        std::abs(r.shift[2]) < s.tol_psi_rad * 4)
-      break;
-    step[0] = step[1] = std::max(s.tol_xy_m * 8, std::min(s.step_xy_m, 0.25 * std::hypot(r.shift[0], r.shift[1]) + s.tol_xy_m * 8));
-    step[2] = std::max(s.tol_psi_rad * 8, std::min(s.step_psi_rad, 0.25 * std::abs(r.shift[2]) + s.tol_psi_rad * 8));
+    starts = coarse_start(*field, pts, gx, gy, gpsi, s);
+  const double coarse_score = starts.empty() ? -1.0 : starts.front().score;
+  if (starts.empty()) starts.push_back({-1.0, gx, gy, gpsi});
+  MatchResult best;
+  best.error = kInf;
+  int iterations = 0;
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const MatchResult r = refine(grid, pts, n, angle_min, increment, starts[k].x, starts[k].y, starts[k].psi, s);
+    iterations += r.iterations;
+    if (k == 0 || r.error < best.error) best = r;
   }
-  out.x = x;
-  out.y = y;
-  out.psi = psi;
-  return out;
+  best.iterations = iterations;
+  best.valid_points = static_cast<int>(pts.size());
+  best.coarse_score = coarse_score;
+  return best;
 }
 
 }  // namespace rotornav

@@ -41,6 +41,7 @@ struct MatchSettings {
   double coarse_res_psi_rad = 0.0175;  // heading step; the translation step is the field's cell
   double coarse_max_range_m = 20.0;  // beams beyond this are not used in the coarse start
   int coarse_stride = 2;          // every k-th beam in the coarse start
+  int coarse_candidates = 1;      // the search refines this many distinct best coarse poses
 };
 
 // A blurred occupancy of the grid at a coarse cell (exp(-d^2 / 2 cell^2) of the distance d

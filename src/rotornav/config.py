@@ -91,15 +91,16 @@ class MatcherSettings(_Settings):
     norm: Literal["l1", "l2"] = Field("l1", description="error norm: l1 (mean absolute) or l2 (mean squared)")
     first_stride: int = Field(2, ge=1, le=64, description="the first search pass uses every k-th beam, each re-cast halves k, the last pass uses all")
     min_points: int = Field(20, ge=3, le=100000, description="fewer points common to both scans: no match")
-    virtual_window_m: float = Field(0.03, ge=0, le=1, description="0 (with virtual_window_rel 0): a virtual ray ends at the first hit cell, as in the paper; > 0: at the hit-weighted middle of the cells within this depth, m")
-    virtual_window_rel: float = Field(0.15, ge=0, le=1, description="... plus this fraction of the range: a wall thickened by range noise is crossed whole")
+    virtual_window_m: float = Field(0.06, ge=0, le=1, description="0 (with virtual_window_rel 0): a virtual ray ends at the first hit cell, as in the paper; > 0: at the hit-weighted middle of the cells within this depth, m")
+    virtual_window_rel: float = Field(0.25, ge=0, le=1, description="... plus this fraction of the range: a wall thickened by range noise is crossed whole")
     recasts: int = Field(2, ge=0, le=10, description="re-cast the virtual scan at the improved estimate and search again this often; 0 is the paper's Algorithm 1")
-    coarse_xy_m: float = Field(0.0, ge=0, le=10, description="half-width of the correlative coarse start in x and y, m; 0 turns it off")
-    coarse_psi_deg: float = Field(0.0, ge=0, le=180, description="half-width of the coarse start in heading, deg")
+    coarse_xy_m: float = Field(0.3, ge=0, le=10, description="half-width of the correlative coarse start in x and y, m; 0 turns it off")
+    coarse_psi_deg: float = Field(7.0, ge=0, le=180, description="half-width of the coarse start in heading, deg")
     coarse_res_m: float = Field(0.05, gt=0, le=1, description="lattice step (and likelihood-field cell) of the coarse start, m; rounded to a multiple of the grid cell")
     coarse_res_psi_deg: float = Field(1.0, gt=0, le=10, description="heading step of the coarse start, deg")
     coarse_max_range_m: float = Field(20.0, gt=0, le=1000, description="beams longer than this are left out of the coarse start, m")
     coarse_stride: int = Field(2, ge=1, le=64, description="the coarse start uses every k-th beam")
+    coarse_candidates: int = Field(1, ge=1, le=50, description="the pattern search refines this many distinct best poses of the coarse start and keeps the lowest error")
     coarse_refresh_m: float = Field(2.0, gt=0, le=100, description="rebuild the coarse start's likelihood field when the guess is this far from where it was built, m")
     coarse_refresh_hits: int = Field(20000, ge=1, description="... or when this many hits were added to the grid since")
 
@@ -107,8 +108,11 @@ class MatcherSettings(_Settings):
 class SlamSettings(_Settings):
     """Model-free SLAM: when a match counts, and the matcher's settings."""
 
-    max_error: float = Field(1.2, gt=0, le=100, description="a match is good, and updates the map, when its mean truncated range error is below this many sigmas")
-    min_inlier_fraction: float = Field(0.5, ge=0, le=1, description="... and at least this share of its common points lie within the gate")
+    max_error: float = Field(1.1, gt=0, le=100, description="a match is good, and may update the map, when the mean error of its inliers is at most this many sigmas ...")
+    min_inlier_fraction: float = Field(0.3, ge=0, le=1, description="... at least this share of its common points lie within the gate ...")
+    min_inliers: int = Field(50, ge=1, description="... and at least this many")
+    key_distance_m: float = Field(0.3, ge=0, le=100, description="a good scan is added to the map when the pose moved this far since the last one added, m ...")
+    key_angle_deg: float = Field(10.0, ge=0, le=360, description="... or turned this much, deg; both 0: every good scan is added")
     matcher: MatcherSettings = Field(default_factory=MatcherSettings)
 
 

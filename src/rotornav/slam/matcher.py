@@ -45,7 +45,7 @@ def core_settings(s: MatcherSettings, threshold: int, max_range_m: float) -> _co
     c.virtual_window_rel, c.first_stride = s.virtual_window_rel, s.first_stride
     c.coarse_xy_m, c.coarse_psi_rad = s.coarse_xy_m, math.radians(s.coarse_psi_deg)
     c.coarse_res_psi_rad = math.radians(s.coarse_res_psi_deg)
-    c.coarse_max_range_m, c.coarse_stride = s.coarse_max_range_m, s.coarse_stride
+    c.coarse_max_range_m, c.coarse_stride, c.coarse_candidates = s.coarse_max_range_m, s.coarse_stride, s.coarse_candidates
     return c
 
 

@@ -1,0 +1,120 @@
+"""Slam: model-free localisation and mapping from laser scans alone (no vehicle model, no odometry)."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+from rotornav.config import GridSettings, SlamSettings
+from rotornav.geometry import Pose2, wrap_angle
+from rotornav.sensors.laser import LaserScan
+from rotornav.slam.grid import OccupancyGrid
+from rotornav.slam.matcher import MatchResult, ScanMatcher
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """The outcome of one SLAM update. Velocities are NaN until two stamped estimates exist."""
+
+    pose: Pose2                  # estimated sensor pose, global frame
+    stamp: float                 # time of the scan, s
+    matched: bool                # the match was good (or this scan seeded the map)
+    map_updated: bool            # the scan was added to the map
+    error: float                 # the match's mean inlier error, in sigmas of the range noise
+    inlier_fraction: float       # share of the common points within the gate
+    points: int                  # points common to the real and the virtual scan
+    iterations: int              # objective evaluations of the search
+    time_s: float                # wall time of the update
+    velocity_global: tuple[float, float]  # (xdot, ydot) in the global frame, m/s
+    velocity_body: tuple[float, float]    # (u forward, v left) in the body frame, m/s
+    yaw_rate: float              # rad/s
+    match: MatchResult | None    # the matcher's full result; None for the seeding scan
+
+
+class Slam:
+    """Scan matching against the paper's hit-count grid.
+
+    The first scan seeds the map at the known start pose given as its guess. Every later
+    scan is matched from its guess; a good match (inlier error, inlier share and count
+    within the settings) updates the map, as the paper requires. With ``key_distance_m``
+    or ``key_angle_deg`` set, only scans that moved that far from the last added one are
+    added, which keeps a stable map between key scans.
+    """
+
+    def __init__(self, settings: SlamSettings | None = None, grid: GridSettings | None = None) -> None:
+        self.settings = settings if settings is not None else SlamSettings()
+        self.grid = OccupancyGrid(grid)
+        self.matcher = ScanMatcher(self.settings.matcher)
+        self.estimates: list[Estimate] = []
+        self._last_key: Pose2 | None = None
+
+    @property
+    def last(self) -> Estimate | None:
+        return self.estimates[-1] if self.estimates else None
+
+    def predict(self, stamp: float | None = None) -> Pose2:
+        """A guess with no odometry: the last estimate moved on by its last estimated motion
+        (scaled by the time step when both stamps allow it). The last pose when there is
+        only one estimate; raises when there is none."""
+        if not self.estimates:
+            raise ValueError("Slam.predict needs at least one estimate (the start pose)")
+        last = self.estimates[-1]
+        if len(self.estimates) < 2:
+            return last.pose
+        prev = self.estimates[-2]
+        step = prev.pose.between(last.pose)
+        dt_last = last.stamp - prev.stamp
+        scale = 1.0
+        if stamp is not None and dt_last > 0 and stamp - last.stamp > 0:
+            scale = (stamp - last.stamp) / dt_last
+        return last.pose.compose(Pose2(step.x * scale, step.y * scale, step.psi * scale))
+
+    def _is_key(self, pose: Pose2) -> bool:
+        s = self.settings
+        if self._last_key is None:
+            return True
+        d = self._last_key.between(pose)
+        return math.hypot(d.x, d.y) >= s.key_distance_m or abs(math.degrees(d.psi)) >= s.key_angle_deg
+
+    def update(self, scan: LaserScan, guess: Pose2) -> Estimate:
+        """One step of Algorithm 1 and the map update; returns the estimate."""
+        t0 = time.perf_counter()
+        s = self.settings
+        match = None
+        if self.grid.empty:
+            # The known start pose seeds the map.
+            pose, matched, error, fraction, points, iterations = guess, True, 0.0, 1.0, int(scan.valid.sum()), 0
+        else:
+            match = self.matcher.match(scan, guess, self.grid)
+            matched = (
+                math.isfinite(match.error)
+                and match.inlier_error <= s.max_error
+                and match.inlier_fraction >= s.min_inlier_fraction
+                and match.inliers >= s.min_inliers
+            )
+            pose = match.pose if math.isfinite(match.error) else guess
+            error, fraction, points, iterations = match.inlier_error, match.inlier_fraction, match.points, match.iterations
+        updated = False
+        if matched and self._is_key(pose):
+            updated = self.grid.integrate(scan, pose) > 0
+            if updated:
+                self._last_key = pose
+        vg, vb, yaw_rate = self._velocities(pose, scan.stamp)
+        estimate = Estimate(pose, scan.stamp, matched, updated, error, fraction, points, iterations,
+                            time.perf_counter() - t0, vg, vb, yaw_rate, match)
+        self.estimates.append(estimate)
+        return estimate
+
+    def _velocities(self, pose: Pose2, stamp: float):
+        """Velocities from the displacement since the last estimate: global, body, yaw rate."""
+        nan2 = (math.nan, math.nan)
+        if not self.estimates:
+            return nan2, nan2, math.nan
+        last = self.estimates[-1]
+        dt = stamp - last.stamp
+        if not dt > 0:
+            return nan2, nan2, math.nan
+        vx, vy = (pose.x - last.pose.x) / dt, (pose.y - last.pose.y) / dt
+        c, s = math.cos(pose.psi), math.sin(pose.psi)
+        return (vx, vy), (c * vx + s * vy, -s * vx + c * vy), wrap_angle(pose.psi - last.pose.psi) / dt
