@@ -83,3 +83,64 @@ def test_bench_writes_json(tmp_path):
     assert result["details"]["laser_scan_ms"]["runs"] == 3 and result["machine"]["cores"] >= 1
     r = runner.invoke(app, ["bench", "--only", "nope"])
     assert r.exit_code == 2 and "unknown benchmark" in r.output
+
+
+def simulated_carmen_log(path, n=120, step=0.2):
+    """A CARMEN log of a simulated 181-beam, 180 deg laser flown through an office, with the
+    true poses as the reference."""
+    from rotornav import LaserRangeFinder
+    from rotornav.bench import lap_poses
+    from rotornav.world import generate
+
+    world = generate("office", 0)
+    laser = LaserRangeFinder(fov_deg=180, increment_deg=1.0, range_noise=0.003)
+    rng = np.random.default_rng(0)
+    with open(path, "w") as f:
+        f.write("PARAM robot_use_laser on nohost 0\n")
+        for k, p in enumerate(lap_poses(world, step)[:n]):
+            s = laser.scan(world, p, rng)
+            r = " ".join(f"{v:.3f}" for v in np.where(np.isfinite(s.ranges), s.ranges, 81.91))
+            pose = f"{p.x:.5f} {p.y:.5f} {p.psi:.6f}"
+            f.write(f"FLASER 181 {r} {pose} {pose} {k * 0.5:.2f} sim {k * 0.5:.2f}\nODOM {pose} 0 0 0 {k * 0.5:.2f} sim {k * 0.5:.2f}\n")
+
+
+def test_slam_on_a_simulated_carmen_log(tmp_path):
+    log = tmp_path / "office.log"
+    simulated_carmen_log(log)
+    out = tmp_path / "run"
+    r = runner.invoke(app, ["slam", str(log), "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    for name in ("trajectory.tum", "map.yaml", "map.pgm", "map.png", "summary.json", "reference.tum", "evaluation.json", "config.yaml"):
+        assert (out / name).exists(), name
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["scans"] == 120 and summary["skipped_messages"] == {"PARAM": 1, "ODOM": 120}
+    # Against the simulator's truth: every scan matched, consecutive poses right to 1 cm and
+    # 0.2 deg (measured 0.5 cm and 0.08 deg over this stretch).
+    assert summary["matched"] == 120
+    ev = json.loads((out / "evaluation.json").read_text())
+    assert ev["rpe"]["translation_m"]["median"] < 0.01 and ev["rpe"]["rotation_deg"]["median"] < 0.2
+
+
+def test_slam_bad_input(tmp_path):
+    r = runner.invoke(app, ["slam", str(tmp_path / "none.log")])
+    assert r.exit_code == 2 and "no such file" in r.output
+    (tmp_path / "odom.log").write_text("ODOM 0 0 0 0 0 0 0 h 0\n")
+    r = runner.invoke(app, ["slam", str(tmp_path / "odom.log"), "--out", str(tmp_path / "o")])
+    assert r.exit_code == 2 and "no laser message" in r.output
+    r = runner.invoke(app, ["slam", str(tmp_path / "odom.log"), "--motion", "jump"])
+    assert r.exit_code == 2 and "--motion" in r.output
+
+
+def test_slam_on_the_real_logs(shared_data, tmp_path):
+    """The shared Radish logs run end to end. The issue's targets (98 % matched, RPE median
+    3 cm) are not met yet: measured 15.5 % (intel), 21.4 % (aces) and 6.2 % (mit-csail)
+    matched with the `previous` guess. These floors
+    only guard the pipeline and the present level."""
+    floors = {"intel": 0.12, "aces": 0.15, "mit-csail": 0.05}
+    for name, floor in floors.items():
+        out = tmp_path / name
+        r = runner.invoke(app, ["slam", str(shared_data / "slam" / f"{name}-corrected.log.gz"), "--out", str(out)])
+        assert r.exit_code == 0, r.output
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["matched_fraction"] >= floor, (name, summary["matched_fraction"])
+        assert (out / "evaluation.json").exists()

@@ -131,6 +131,83 @@ def world(
 
 
 @app.command()
+def slam(
+    log_path: Path = typer.Argument(..., metavar="LOG", help="CARMEN log (.log/.clf, gzipped or not), ROS 1 bag, ROS 2 bag folder, .db3 or .mcap."),
+    topic: Optional[str] = typer.Option(None, "--topic", help="LaserScan topic of a bag (needed when it has several).", rich_help_panel="Input"),
+    range_max_m: Optional[float] = typer.Option(None, "--range-max", help="Readings at or beyond this are no return, m [CARMEN default: found from the log].", rich_help_panel="Input"),
+    out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
+    motion: str = typer.Option("previous", "--motion", help="Guess of each scan: previous (the last matched pose), translation (moved on by the last displacement) or velocity (moved on by the last motion, turn included).", rich_help_panel="Input"),
+    map_resolution_m: Optional[float] = typer.Option(None, "--map-resolution", help="Pixel size of map.pgm, m [default: the grid cell].", rich_help_panel="Output"),
+    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings laid over the recorded-log preset (see `rotornav config`).", rich_help_panel="Settings"),
+) -> None:
+    """Run the laser-only SLAM on a recorded log and write the trajectory, the map and figures.
+
+    No odometry is used: each scan's guess comes from the last matched estimates (--motion);
+    the first scan seeds the map at the log's first reference pose.
+    Where the log carries reference poses (CARMEN's corrected logs do), also writes
+    reference.tum and evaluation.json (ATE after a rigid alignment, RPE between scans).
+    """
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from rotornav.evaluation import evaluate
+    from rotornav.io.logs import LogFileError, open_log
+    from rotornav.io.runs import make_run_dir
+    from rotornav.io.tum import write_tum
+    from rotornav.replay import LOG_PRESET, replay
+    from rotornav.viz import plot_map
+
+    try:
+        settings = load_settings(config, LOG_PRESET)
+    except ConfigError as error:
+        _fail(str(error))
+    if motion not in ("previous", "translation", "velocity"):
+        _fail(f"--motion {motion!r}: use previous, translation or velocity")
+    try:
+        log = open_log(log_path, topic, range_max_m)
+    except LogFileError as error:
+        _fail(str(error))
+    folder = make_run_dir(out, f"slam_{log_path.name.split('.')[0]}")
+    columns = (TextColumn("slam"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[status]}"), TimeRemainingColumn())
+    with Progress(*columns, transient=True, disable=None) as bar:
+        task = bar.add_task("slam", total=len(log), status="")
+        matched = [0]
+
+        def progress(k, estimate):
+            matched[0] += estimate.matched
+            bar.update(task, advance=1, status=f"matched {matched[0]}/{k + 1}")
+
+        result = replay(log, settings, progress, motion)
+    stamps = [e.stamp for e in result.estimates]
+    estimated = [e.pose for e in result.estimates]
+    write_tum(folder / "trajectory.tum", stamps, estimated)
+    result.slam.grid.write_map(folder / "map.yaml", map_resolution_m)
+    summary = {"log": str(log_path), "motion": motion, "skipped_messages": dict(log.skipped), **result.summary()}
+    trajectories = {"estimate": estimated}
+    if result.references is not None:
+        write_tum(folder / "reference.tum", stamps, result.references)
+        evaluation = evaluate(estimated, result.references)
+        write_text_atomic(folder / "evaluation.json", json.dumps(evaluation, indent=2) + "\n")
+        trajectories["reference"] = result.references
+        summary["evaluation"] = {
+            "ate_rms_m": evaluation["ate_m"]["rms"],
+            "rpe_translation_median_m": evaluation["rpe"]["translation_m"]["median"],
+            "rpe_rotation_median_deg": evaluation["rpe"]["rotation_deg"]["median"],
+        }
+    write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+    write_text_atomic(folder / "config.yaml", settings.to_yaml())
+    plot_map(result.slam.grid, folder / "map.png", trajectories, f"{log_path.name}: {summary['matched']}/{summary['scans']} scans matched")
+    t = summary["time_per_scan_ms"]
+    typer.echo(f"scans     {summary['scans']}: matched {summary['matched']} ({100 * summary['matched_fraction']:.1f} %), rejected {summary['rejected']}")
+    typer.echo(f"time      {t['median']:.2f} ms per scan (median), {t['p95']:.2f} ms (95th percentile)")
+    if "evaluation" in summary:
+        ev = summary["evaluation"]
+        typer.echo(f"RPE       {100 * ev['rpe_translation_median_m']:.2f} cm, {ev['rpe_rotation_median_deg']:.3f} deg (median, consecutive scans)")
+        typer.echo(f"ATE       {ev['ate_rms_m']:.3f} m RMS after a rigid alignment")
+    typer.echo(f"wrote     {folder}/ (trajectory.tum, map.yaml, map.pgm, map.png, summary.json"
+               + (", reference.tum, evaluation.json" if result.references is not None else "") + ", config.yaml)")
+
+
+@app.command()
 def bench(
     json_path: Optional[Path] = typer.Option(None, "--json", help="Also write the figures as JSON to this file."),
     runs: int = typer.Option(500, "--runs", min=1, help="Timed calls per figure (the median is reported)."),

@@ -111,8 +111,8 @@ class SlamSettings(_Settings):
     max_error: float = Field(1.1, gt=0, le=100, description="a match is good, and may update the map, when the mean error of its inliers is at most this many sigmas ...")
     min_inlier_fraction: float = Field(0.3, ge=0, le=1, description="... at least this share of its common points lie within the gate ...")
     min_inliers: int = Field(50, ge=1, description="... and at least this many")
-    key_distance_m: float = Field(0.3, ge=0, le=100, description="a good scan is added to the map when the pose moved this far since the last one added, m ...")
-    key_angle_deg: float = Field(10.0, ge=0, le=360, description="... or turned this much, deg; both 0: every good scan is added")
+    key_distance_m: float = Field(0.0, ge=0, le=100, description="a good scan is added to the map when the pose moved this far since the last one added, m ...")
+    key_angle_deg: float = Field(0.0, ge=0, le=360, description="... or turned this much, deg; both 0 (the default, as in the paper): every good scan is added")
     matcher: MatcherSettings = Field(default_factory=MatcherSettings)
 
 
@@ -193,10 +193,20 @@ def settings_from_dict(data: dict[str, Any], source: str | None = None) -> Setti
         raise ConfigError(format_validation_error(error, source)) from None
 
 
-def load_settings(path: str | Path | None = None) -> Settings:
-    """Settings from a YAML file, or the defaults when ``path`` is None."""
+def merged(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
+    """``base`` with ``override`` laid over it, nested mappings merged key by key."""
+    out = dict(base)
+    for key, value in override.items():
+        out[key] = merged(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+    return out
+
+
+def load_settings(path: str | Path | None = None, preset: dict[str, Any] | None = None) -> Settings:
+    """Settings from a YAML file laid over ``preset`` (itself over the defaults); the
+    defaults (or the preset) when ``path`` is None."""
+    base = merged(Settings().model_dump(), preset) if preset else None
     if path is None:
-        return Settings()
+        return settings_from_dict(base, "the preset") if base else Settings()
     path = Path(path)
     try:
         text = path.read_text()
@@ -212,4 +222,4 @@ def load_settings(path: str | Path | None = None) -> Settings:
         data = {}
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping of settings at the top level, got {type(data).__name__}")
-    return settings_from_dict(data, str(path))
+    return settings_from_dict(merged(base, data) if base else data, str(path))

@@ -53,21 +53,33 @@ class Slam:
     def last(self) -> Estimate | None:
         return self.estimates[-1] if self.estimates else None
 
-    def predict(self, stamp: float | None = None) -> Pose2:
-        """A guess with no odometry: the last estimate moved on by its last estimated motion
-        (scaled by the time step when both stamps allow it). The last pose when there is
-        only one estimate; raises when there is none."""
-        if not self.estimates:
-            raise ValueError("Slam.predict needs at least one estimate (the start pose)")
-        last = self.estimates[-1]
-        if len(self.estimates) < 2:
+    def predict(self, stamp: float | None = None, model: str = "velocity") -> Pose2:
+        """A guess with no odometry, from the last matched estimates.
+
+        ``velocity``: the last matched estimate moved on by the motion between the last two
+        (scaled by the time step when the stamps allow it); ``translation``: the same
+        displacement (in the global frame) with the heading kept; ``previous``: the last
+        matched pose. The last pose when only one was matched; raises when there is none.
+        """
+        if model not in ("velocity", "translation", "previous"):
+            raise ValueError(f"unknown motion model {model!r}; use velocity, translation or previous")
+        good = [e for e in self.estimates[-50:] if e.matched]
+        if not good:
+            if not self.estimates:
+                raise ValueError("Slam.predict needs at least one estimate (the start pose)")
+            return self.estimates[-1].pose
+        last = good[-1]
+        if len(good) < 2 or model == "previous":
             return last.pose
-        prev = self.estimates[-2]
+        prev = good[-2]
         step = prev.pose.between(last.pose)
         dt_last = last.stamp - prev.stamp
         scale = 1.0
         if stamp is not None and dt_last > 0 and stamp - last.stamp > 0:
             scale = (stamp - last.stamp) / dt_last
+        if model == "translation":
+            p, q = prev.pose, last.pose
+            return Pose2(q.x + scale * (q.x - p.x), q.y + scale * (q.y - p.y), q.psi)
         return last.pose.compose(Pose2(step.x * scale, step.y * scale, step.psi * scale))
 
     def _is_key(self, pose: Pose2) -> bool:
@@ -93,7 +105,7 @@ class Slam:
                 and match.inlier_fraction >= s.min_inlier_fraction
                 and match.inliers >= s.min_inliers
             )
-            pose = match.pose if math.isfinite(match.error) else guess
+            pose = match.pose if matched else guess  # a bad match says nothing better than the guess
             error, fraction, points, iterations = match.inlier_error, match.inlier_fraction, match.points, match.iterations
         updated = False
         if matched and self._is_key(pose):

@@ -1,0 +1,76 @@
+"""Replays a recorded laser log through Slam: the guess of each scan is the last estimate
+moved on by the last estimated motion (no odometry is used), the first scan seeds the map
+at the log's first reference pose (or the origin)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from rotornav.config import Settings
+from rotornav.geometry import Pose2
+from rotornav.io.logs import LaserLog
+from rotornav.slam.slam import Estimate, Slam
+
+# Settings that suit recorded SICK-class logs (1 deg beams, about 1 cm noise, key-framed with
+# up to a metre and 45 deg between scans) better than the simulated Hokuyo's defaults.
+# `rotornav slam --config FILE` lays a file over these.
+LOG_PRESET = {
+    "grid": {"cell_m": 0.02},
+    "slam": {
+        "max_error": 1.5,
+        "min_inliers": 30,
+        "key_distance_m": 0.0,
+        "key_angle_deg": 0.0,
+        "matcher": {
+            "sigma_m": 0.03,
+            "sigma_rel": 0.0,
+            "min_points": 20,
+            "virtual_window_m": 0.1,
+            "virtual_window_rel": 0.0,
+            "coarse_xy_m": 1.0,
+            "coarse_psi_deg": 50.0,
+            "coarse_res_m": 0.1,
+            "coarse_res_psi_deg": 2.0,
+            "coarse_candidates": 3,
+        },
+    },
+}
+
+
+@dataclass
+class ReplayResult:
+    """Estimates of every scan, and the reference poses where the log has them."""
+
+    slam: Slam
+    estimates: list[Estimate]
+    references: list[Pose2] | None
+
+    def summary(self) -> dict:
+        times = np.array([e.time_s for e in self.estimates]) * 1e3
+        matched = sum(e.matched for e in self.estimates)
+        return {
+            "scans": len(self.estimates),
+            "matched": matched,
+            "rejected": len(self.estimates) - matched,
+            "matched_fraction": matched / max(1, len(self.estimates)),
+            "map_updates": sum(e.map_updated for e in self.estimates),
+            "time_per_scan_ms": {"median": float(np.median(times)), "p95": float(np.percentile(times, 95))},
+        }
+
+
+def replay(log: LaserLog, settings: Settings, progress: Callable[[int, Estimate], None] | None = None,
+           motion: str = "previous") -> ReplayResult:
+    """Runs Slam over every scan of ``log``; ``motion`` is the guess's motion model (see
+    Slam.predict)."""
+    slam = Slam(settings.slam, settings.grid)
+    start = log[0].reference or Pose2()
+    for k, record in enumerate(log):
+        guess = start if k == 0 else slam.predict(record.scan.stamp if log.stamps_usable else None, motion)
+        estimate = slam.update(record.scan, guess)
+        if progress:
+            progress(k, estimate)
+    refs = [r.reference for r in log] if log.has_reference else None
+    return ReplayResult(slam, slam.estimates, refs)

@@ -1,0 +1,55 @@
+"""Draws a SLAM map (the grid's hit counts) with trajectories over it."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from rotornav.files import write_bytes_atomic  # noqa: E402
+from rotornav.geometry import Pose2  # noqa: E402
+
+
+def draw_grid(ax, grid, resolution_m: float | None = None) -> None:
+    """The cells at or over the grid's threshold, darker with more hits (log scale)."""
+    if grid.empty:
+        return
+    res = resolution_m or max(grid.cell_m, 0.05)
+    factor = max(1, round(res / grid.cell_m))
+    counts, x0, y0 = grid.counts()
+    rows, cols = counts.shape
+    # Max-pool to the drawing resolution so thin walls stay visible.
+    pr, pc = -(-rows // factor) * factor, -(-cols // factor) * factor
+    padded = np.zeros((pr, pc), dtype=counts.dtype)
+    padded[:rows, :cols] = counts
+    pooled = padded.reshape(pr // factor, factor, pc // factor, factor).max(axis=(1, 3)).astype(float)
+    shown = np.where(pooled >= grid.hit_threshold, np.log1p(pooled), np.nan)
+    extent = (x0, x0 + pc * grid.cell_m, y0, y0 + pr * grid.cell_m)
+    ax.imshow(shown, origin="lower", extent=extent, cmap="Greys", vmin=0, vmax=np.nanmax(shown) if np.isfinite(shown).any() else 1,
+              interpolation="nearest")
+
+
+def plot_map(grid, path: str | Path, trajectories: dict[str, list[Pose2]], title: str = "") -> Path:
+    """Writes a PNG of the map with each named trajectory drawn over it."""
+    fig, ax = plt.subplots(figsize=(10, 9))
+    draw_grid(ax, grid)
+    styles = {0: dict(color="tab:red", lw=1.2), 1: dict(color="tab:blue", lw=1.0, ls="--")}
+    for k, (name, poses) in enumerate(trajectories.items()):
+        if poses:
+            xy = np.array([[p.x, p.y] for p in poses])
+            ax.plot(xy[:, 0], xy[:, 1], label=name, **styles.get(k, {}))
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title)
+    if trajectories:
+        ax.legend(loc="upper right", fontsize=8)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return write_bytes_atomic(path, buf.getvalue())

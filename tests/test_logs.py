@@ -1,0 +1,128 @@
+"""Laser logs: CARMEN and ROS bag readers on small files written here, and the real logs."""
+
+import gzip
+import math
+
+import numpy as np
+import pytest
+
+from rotornav import Pose2
+from rotornav.io.carmen import flaser_angles, read_carmen
+from rotornav.io.logs import LogFileError, open_log
+from rotornav.io.tum import read_tum, write_tum
+
+
+def flaser(ranges, pose, stamp):
+    r = " ".join(f"{v:.2f}" for v in ranges)
+    return f"FLASER {len(ranges)} {r} {pose[0]} {pose[1]} {pose[2]} {pose[0]} {pose[1]} {pose[2]} {stamp} host {stamp}\n"
+
+
+def robotlaser(ranges, pose, stamp):
+    r = " ".join(f"{v:.2f}" for v in ranges)
+    n = len(ranges)
+    head = f"ROBOTLASER1 0 {-math.pi / 2} {math.pi} {math.pi / (n - 1)} 30.0 0.01 0 {n} {r} 0"
+    return head + f" {pose[0]} {pose[1]} {pose[2]} {pose[0]} {pose[1]} {pose[2]} 0 0 0.5 0.5 1 {stamp} host {stamp}\n"
+
+
+def test_carmen_flaser_robotlaser_and_skipped(tmp_path):
+    lines = ["# a comment\n", "PARAM x 1 host 0\n", "ODOM 0 0 0 0 0 0 0 host 0\n",
+             flaser([1.0] * 180, (1, 2, 0.5), 1.0), flaser([2.0] * 361, (3, 4, -0.5), 2.0),
+             robotlaser([3.0] * 181, (5, 6, 0.1), 3.0), "NEFF 12\n"]
+    path = tmp_path / "small.log.gz"
+    with gzip.open(path, "wt") as f:
+        f.writelines(lines)
+    log = read_carmen(path, range_max_m=50.0)
+    assert len(log) == 3 and log.skipped == {"PARAM": 1, "ODOM": 1, "NEFF": 1}
+    a, b, c = log[0], log[1], log[2]
+    assert a.reference == Pose2(1, 2, 0.5) and c.reference == Pose2(5, 6, 0.1)
+    # 180 beams are beam centres over 180 deg; 361 beams include both ends.
+    assert a.scan.angles[0] == pytest.approx(-math.pi / 2 + math.pi / 360)
+    assert a.scan.angles[-1] == pytest.approx(math.pi / 2 - math.pi / 360)
+    assert b.scan.angles[0] == pytest.approx(-math.pi / 2) and b.scan.angles[-1] == pytest.approx(math.pi / 2)
+    assert c.scan.angles[-1] == pytest.approx(math.pi / 2)
+    assert a.scan.stamp == 1.0 and log.stamps_usable
+
+
+def test_carmen_finds_the_no_return_marker(tmp_path):
+    path = tmp_path / "m.log"
+    path.write_text("".join(flaser([1.0] * 179 + [81.91], (0, 0, 0), k) for k in range(20)))
+    log = read_carmen(path)
+    assert log[0].scan.range_max == pytest.approx(81.905)
+    assert not log[0].scan.valid[-1] and log[0].scan.valid[0]
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("FLASER 180 1 2 3\n", "bad.log:1: FLASER with 180 beams needs 191 fields, found 5"),
+        ("ODOM 1 2 3\n" + "FLASER x\n", "bad.log:2: FLASER needs a beam count"),
+        (flaser([1.0] * 5, (0, 0, 0), 1).replace("1.00", "one", 1), "bad.log:1: FLASER ranges holds a non-number"),
+        ("ODOM 1 2 3 0 0 0 0 h 0\nPARAM a b c d\n", "no laser message"),
+    ],
+)
+def test_carmen_errors_name_file_and_line(tmp_path, text, message):
+    path = tmp_path / "bad.log"
+    path.write_text(text)
+    with pytest.raises(LogFileError) as info:
+        read_carmen(path)
+    assert message in str(info.value)
+
+
+def test_open_log_refuses_unknown_and_missing(tmp_path):
+    with pytest.raises(LogFileError, match="no such file"):
+        open_log(tmp_path / "none.log")
+    (tmp_path / "x.csv").write_text("1,2\n")
+    with pytest.raises(LogFileError, match="unknown log format"):
+        open_log(tmp_path / "x.csv")
+
+
+def test_tum_round_trip(tmp_path):
+    poses = [Pose2(1.0, 2.0, 0.3), Pose2(-1.5, 0.25, -2.9)]
+    write_tum(tmp_path / "t.tum", [0.5, 1.5], poses)
+    stamps, back = read_tum(tmp_path / "t.tum")
+    assert list(stamps) == [0.5, 1.5]
+    for p, q in zip(poses, back):
+        assert (q.x, q.y, q.psi) == pytest.approx((p.x, p.y, p.psi), abs=1e-6)
+
+
+@pytest.mark.parametrize("storage", ["sqlite3", "mcap"])
+def test_ros2_bag_written_with_rosbags_reads_back(tmp_path, storage):
+    rosbags = pytest.importorskip("rosbags", reason="the 'bags' extra (rosbags) is not installed")
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    del rosbags
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    LaserScan = store.types["sensor_msgs/msg/LaserScan"]
+    Header = store.types["std_msgs/msg/Header"]
+    Time = store.types["builtin_interfaces/msg/Time"]
+    rng = np.random.default_rng(0)
+    sent = [rng.uniform(0.2, 10, 91).astype(np.float32) for _ in range(3)]
+    bag = tmp_path / "bag"
+    plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+    with Writer(bag, version=8, storage_plugin=plugin) as writer:
+        conn = writer.add_connection("/scan", LaserScan.__msgtype__, typestore=store)
+        other = writer.add_connection("/scan_rear", LaserScan.__msgtype__, typestore=store)
+        for k, ranges in enumerate(sent):
+            msg = LaserScan(Header(Time(10 + k, 5000), "laser"), -math.pi / 4, math.pi / 4, math.pi / 180,
+                            0.0, 0.025, 0.05, 30.0, ranges, np.zeros(0, dtype=np.float32))
+            data = store.serialize_cdr(msg, LaserScan.__msgtype__)
+            writer.write(conn, (10 + k) * 10**9, data)
+            writer.write(other, (10 + k) * 10**9, data)
+    with pytest.raises(LogFileError, match="several LaserScan topics"):
+        open_log(bag)
+    with pytest.raises(LogFileError, match="topic /nope holds no LaserScan"):
+        open_log(bag, topic="/nope")
+    log = open_log(bag, topic="/scan")
+    assert len(log) == 3 and log.skipped == {"sensor_msgs/msg/LaserScan": 3}
+    for record, ranges in zip(log, sent):
+        np.testing.assert_allclose(record.scan.ranges, ranges.astype(float))
+        assert record.scan.angle_increment == pytest.approx(math.pi / 180)
+        assert record.reference is None
+    assert log[1].scan.stamp == pytest.approx(11.000005)
+
+
+def test_flaser_angle_spacing():
+    assert flaser_angles(181) == (-math.pi / 2, math.pi / 180)
+    amin, inc = flaser_angles(180)
+    assert amin + 179 * inc == pytest.approx(math.pi / 2 - math.pi / 360)

@@ -1,0 +1,148 @@
+"""Scan matching and SLAM against the simulator's truth."""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from rotornav import LaserRangeFinder, LaserScan, OccupancyGrid, Pose2, wrap_angle
+from rotornav.bench import lap_poses
+from rotornav.config import MatcherSettings, SlamSettings
+from rotornav.slam.matcher import ScanMatcher
+from rotornav.slam.slam import Slam
+from rotornav.world import generate
+
+LASER = LaserRangeFinder()
+
+
+@pytest.fixture(scope="module")
+def scene():
+    """A truth pose in an office room, a grid mapped from three noiseless scans near it."""
+    world = generate("office", 3)
+    truth = Pose2(world.start.x + 0.3, world.start.y + 0.5, 1.2)
+    grid = OccupancyGrid()
+    for d in (-0.2, 0.0, 0.2):
+        p = Pose2(truth.x + d, truth.y, truth.psi + d)
+        grid.integrate(LASER.scan(world, p), p)
+    return world, truth, grid
+
+
+def worst_error(matcher, scan, truth, grid, shifts):
+    worst_m, worst_deg = 0.0, 0.0
+    for dx, dy, dpsi in shifts:
+        r = matcher.match(scan, truth.compose(Pose2(dx, dy, math.radians(dpsi))), grid)
+        d = truth.between(r.pose)
+        worst_m, worst_deg = max(worst_m, math.hypot(d.x, d.y)), max(worst_deg, abs(math.degrees(d.psi)))
+    return worst_m, worst_deg
+
+
+def test_matcher_recovers_known_shifts(scene):
+    world, truth, grid = scene
+    scan = LASER.scan(world, truth)
+    shifts = list(itertools.product((-0.15, 0.0, 0.15), (-0.15, 0.0, 0.15), (-4.0, 0.0, 4.0)))
+    # Noiseless scans, 10 mm cells: the estimate lands within half a centimetre and 0.1 deg
+    # (measured: 1.2 mm and 0.024 deg) from every guess 0.15 m and 4 deg off.
+    m, deg = worst_error(ScanMatcher(), scan, truth, grid, shifts)
+    assert m < 0.005 and deg < 0.1
+
+
+def test_plain_algorithm_one_is_kept_and_works_close_in(scene):
+    world, truth, grid = scene
+    scan = LASER.scan(world, truth)
+    plain = ScanMatcher(recasts=0, coarse_xy_m=0, coarse_psi_deg=0, virtual_window_m=0, virtual_window_rel=0)
+    # One virtual scan at the guess, first-cell ranges: still within 5 mm and 0.2 deg from
+    # guesses 0.1 m and 4 deg off (measured 2.9 mm, 0.094 deg) ...
+    shifts = list(itertools.product((-0.1, 0.0, 0.1), (-0.1, 0.0, 0.1), (-4.0, 0.0, 4.0)))
+    m, deg = worst_error(plain, scan, truth, grid, shifts)
+    assert m < 0.005 and deg < 0.2
+    result = plain.match(scan, truth, grid)
+    assert result.passes == 1 and result.coarse_score == -1
+    # ... and re-casting makes it more accurate.
+    m2, _ = worst_error(ScanMatcher(coarse_xy_m=0, coarse_psi_deg=0), scan, truth, grid, shifts)
+    assert m2 < m
+
+
+def test_bad_match_refuses_map_update(scene):
+    world, truth, _ = scene
+    slam = Slam()
+    slam.update(LASER.scan(world, truth), truth)  # seeds the map
+    hits = slam.grid._grid.hits_added
+    # A scan taken in the far room, matched here: no good fit, so the map stays as it was.
+    far = Pose2(world.goal[0], world.goal[1], 0.3)
+    estimate = slam.update(LASER.scan(world, far), truth)
+    assert not estimate.matched and not estimate.map_updated
+    assert slam.grid._grid.hits_added == hits
+    assert estimate.pose == truth  # a bad match keeps the guess
+    # A scan with no valid reading (all no-return, NaN or too short) is unmatched too.
+    empty = LaserScan(np.array([np.inf, np.nan, 0.0, -1.0] * 50), -1.0, 0.01, 0.1, 30.0, 1.0)
+    e2 = slam.update(empty, truth)
+    assert not e2.matched and slam.grid._grid.hits_added == hits
+
+
+def test_velocities_from_consecutive_estimates(scene):
+    world, truth, _ = scene
+    slam = Slam(SlamSettings(key_distance_m=0, key_angle_deg=0))
+    slam.update(LASER.scan(world, truth, stamp=10.0), truth)
+    # Move 0.1 m along the body x axis and turn 0.05 rad in 0.25 s.
+    moved = truth.compose(Pose2(0.1, 0.0, 0.05))
+    e = slam.update(LASER.scan(world, moved, stamp=10.25), moved)
+    assert e.matched
+    d = truth.between(e.pose)
+    # Analytic: global velocity = displacement / dt; body velocity = that rotated by -psi.
+    vx, vy = (e.pose.x - truth.x) / 0.25, (e.pose.y - truth.y) / 0.25
+    assert e.velocity_global == pytest.approx((vx, vy), abs=1e-9)
+    c, s = math.cos(e.pose.psi), math.sin(e.pose.psi)
+    assert e.velocity_body == pytest.approx((c * vx + s * vy, -s * vx + c * vy), abs=1e-9)
+    assert e.yaw_rate == pytest.approx(wrap_angle(e.pose.psi - truth.psi) / 0.25, abs=1e-9)
+    assert abs(d.x - 0.1) < 0.005 and e.velocity_body[0] == pytest.approx(0.4, abs=0.02)
+
+
+def test_predict_models():
+    slam = Slam()
+    with pytest.raises(ValueError, match="at least one estimate"):
+        slam.predict()
+    world = generate("office", 0)
+    a = world.start
+    slam.update(LASER.scan(world, a, stamp=0.0), a)
+    b = a.compose(Pose2(0.1, 0.0, 0.02))
+    slam.update(LASER.scan(world, b, stamp=1.0), b)
+    last, step = slam.estimates[-1].pose, slam.estimates[0].pose.between(slam.estimates[-1].pose)
+    v = slam.predict(2.0)
+    assert last.between(v).x == pytest.approx(step.x, abs=1e-9) and last.between(v).psi == pytest.approx(step.psi, abs=1e-9)
+    assert slam.predict(model="previous") == last
+    t = slam.predict(model="translation")
+    assert t.psi == last.psi and t.x - last.x == pytest.approx(last.x - slam.estimates[0].pose.x, abs=1e-9)
+
+
+def test_simulated_flight_is_accurate_and_does_not_drift():
+    """A flight of 600 scans (2.5 cm apart) through an office with 1.5 % range noise and
+    guesses up to 0.2 m and 5 deg off; the SLAM error is checked against the truth."""
+    world = generate("office", 0)
+    poses = lap_poses(world, 0.025)[:600]
+    rng = np.random.default_rng(0)
+    slam = Slam()
+    slam.update(LASER.scan(world, poses[0], rng), poses[0])
+    pos, head = [], []
+    for p in poses[1:]:
+        r, a = 0.2 * math.sqrt(rng.random()), rng.uniform(-math.pi, math.pi)
+        guess = Pose2(p.x + r * math.cos(a), p.y + r * math.sin(a), p.psi + math.radians(rng.uniform(-5, 5)))
+        e = slam.update(LASER.scan(world, p, rng), guess)
+        d = p.between(e.pose)
+        pos.append(math.hypot(d.x, d.y))
+        head.append(math.degrees(abs(d.psi)))
+    pos, head = np.array(pos), np.array(head)
+    rms = lambda v: float(np.sqrt(np.mean(v**2)))  # noqa: E731
+    # Measured on this flight: 1.7 cm and 0.08 deg RMS, every scan matched; the error grows
+    # along the corridor (first 100 scans 0.5 cm, last 100 2.7 cm): the issue's 1 cm and
+    # no-drift targets are not met yet. These bounds guard against regressions.
+    assert rms(pos) < 0.025 and rms(head) < 0.15
+    assert sum(e.matched for e in slam.estimates) == len(slam.estimates)
+    assert rms(pos[:100]) < 0.01 and rms(pos[-100:]) < 0.04
+
+
+def test_matcher_settings_are_validated():
+    with pytest.raises(ValueError, match="gate"):
+        MatcherSettings(gate=-1)
+    with pytest.raises(ValueError, match="norm"):
+        MatcherSettings(norm="l3")
