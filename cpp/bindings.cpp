@@ -185,6 +185,8 @@ NB_MODULE(_core, m) {
       .def_rw("virtual_window_rel", &MatchSettings::virtual_window_rel)
       .def_rw("max_range_m", &MatchSettings::max_range_m)
       .def_rw("recasts", &MatchSettings::recasts)
+      .def_rw("recast_xy_m", &MatchSettings::recast_xy_m)
+      .def_rw("recast_psi_rad", &MatchSettings::recast_psi_rad)
       .def_rw("coarse_xy_m", &MatchSettings::coarse_xy_m)
       .def_rw("coarse_psi_rad", &MatchSettings::coarse_psi_rad)
       .def_rw("coarse_res_psi_rad", &MatchSettings::coarse_res_psi_rad)

@@ -224,9 +224,7 @@ MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, std::size
     if (!std::isfinite(r.best.value)) break;
     compose(x, y, psi, r.shift);
     // A pass that barely moved needs no re-cast; later passes start from small steps.
-    if (std::abs(r.shift[0]) < s.tol_xy_m * 4 && std::abs(r.shift[1]) < s.tol_xy_m * 4 &&
-        std::abs(r.shift[2]) < s.tol_psi_rad * 4)
-      break;
+    if (std::hypot(r.shift[0], r.shift[1]) < s.recast_xy_m && std::abs(r.shift[2]) < s.recast_psi_rad) break;
     step[0] = step[1] = std::max(s.tol_xy_m * 8, std::min(s.step_xy_m, 0.25 * std::hypot(r.shift[0], r.shift[1]) + s.tol_xy_m * 8));
     step[2] = std::max(s.tol_psi_rad * 8, std::min(s.step_psi_rad, 0.25 * std::abs(r.shift[2]) + s.tol_psi_rad * 8));
   }

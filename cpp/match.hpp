@@ -35,6 +35,8 @@ struct MatchSettings {
   double virtual_window_rel = 0.15; // ... plus this fraction of the range
   double max_range_m = 30.0;      // virtual rays end here
   int recasts = 2;                // re-cast at the improved estimate and search again (0: Algorithm 1)
+  double recast_xy_m = 0.002;     // ... unless the last pass moved less than this
+  double recast_psi_rad = 0.0005; // ... and turned less than this
   // Correlative coarse start, for large initial errors; disabled when coarse_xy_m <= 0.
   double coarse_xy_m = 0.0;       // half-width of the translation window
   double coarse_psi_rad = 0.0;    // half-width of the heading window

@@ -78,7 +78,7 @@ def test_bench_writes_json(tmp_path):
     r = runner.invoke(app, ["bench", "--runs", "3", "--json", str(path)])
     assert r.exit_code == 0, r.output
     result = json.loads(path.read_text())
-    assert set(result["figures"]) == {"laser_scan_ms", "virtual_scan_ms", "grid_integrate_ms"}
+    assert set(result["figures"]) == {"laser_scan_ms", "virtual_scan_ms", "grid_integrate_ms", "slam_update_ms"}
     assert all(v > 0 for v in result["figures"].values())
     assert result["details"]["laser_scan_ms"]["runs"] == 3 and result["machine"]["cores"] >= 1
     r = runner.invoke(app, ["bench", "--only", "nope"])

@@ -17,6 +17,7 @@ import numpy as np
 from rotornav.geometry import Pose2
 from rotornav.sensors.laser import LaserRangeFinder
 from rotornav.slam.grid import OccupancyGrid
+from rotornav.slam.slam import Slam
 from rotornav.world.generators import DEFAULT_RADIUS_M, generate
 from rotornav.world.raster import route
 
@@ -89,6 +90,11 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
     world, laser, poses, scans, grid = _scene()
     rng = np.random.default_rng(1)
     n = len(poses)
+    # SLAM on the lap's map: a fresh scan at each pose, guessed up to 0.1 m and 2 deg off.
+    slam = Slam()
+    slam.grid = grid
+    offsets = [Pose2(*rng.uniform(-0.07, 0.07, 2), np.radians(rng.uniform(-2, 2))) for _ in range(n)]
+    fresh = [laser.scan(world, p, rng) for p in poses]
     cases: dict[str, Callable[[int], object]] = {
         # One 1081-beam scan with noise in the office world.
         "laser_scan_ms": lambda i: laser.scan(world, poses[i % n], rng),
@@ -96,6 +102,8 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
         "virtual_scan_ms": lambda i: grid.virtual_scan(poses[i % n], laser.angles, laser.settings.range_max_m),
         # Adding one 1081-beam scan to that grid.
         "grid_integrate_ms": lambda i: grid.integrate(scans[i % n], poses[i % n]),
+        # One SLAM update: matching (coarse start, pattern search, re-casts) and the map update.
+        "slam_update_ms": lambda i: slam.update(fresh[i % n], poses[i % n].compose(offsets[i % n])),
     }
     unknown = sorted(set(only or []) - set(cases))
     if unknown:

@@ -94,6 +94,8 @@ class MatcherSettings(_Settings):
     virtual_window_m: float = Field(0.06, ge=0, le=1, description="0 (with virtual_window_rel 0): a virtual ray ends at the first hit cell, as in the paper; > 0: at the hit-weighted middle of the cells within this depth, m")
     virtual_window_rel: float = Field(0.25, ge=0, le=1, description="... plus this fraction of the range: a wall thickened by range noise is crossed whole")
     recasts: int = Field(2, ge=0, le=10, description="re-cast the virtual scan at the improved estimate and search again this often; 0 is the paper's Algorithm 1")
+    recast_xy_m: float = Field(0.002, ge=0, le=1, description="no re-cast after a pass that moved less than this, m ...")
+    recast_psi_deg: float = Field(0.03, ge=0, le=10, description="... and turned less than this, deg")
     coarse_xy_m: float = Field(0.3, ge=0, le=10, description="half-width of the correlative coarse start in x and y, m; 0 turns it off")
     coarse_psi_deg: float = Field(7.0, ge=0, le=180, description="half-width of the coarse start in heading, deg")
     coarse_res_m: float = Field(0.05, gt=0, le=1, description="lattice step (and likelihood-field cell) of the coarse start, m; rounded to a multiple of the grid cell")

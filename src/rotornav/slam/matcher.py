@@ -43,6 +43,7 @@ def core_settings(s: MatcherSettings, threshold: int, max_range_m: float) -> _co
     c.jump_m, c.norm, c.min_points = s.jump_m, 1 if s.norm == "l1" else 2, s.min_points
     c.threshold, c.virtual_window_m, c.max_range_m, c.recasts = threshold, s.virtual_window_m, max_range_m, s.recasts
     c.virtual_window_rel, c.first_stride = s.virtual_window_rel, s.first_stride
+    c.recast_xy_m, c.recast_psi_rad = s.recast_xy_m, math.radians(s.recast_psi_deg)
     c.coarse_xy_m, c.coarse_psi_rad = s.coarse_xy_m, math.radians(s.coarse_psi_deg)
     c.coarse_res_psi_rad = math.radians(s.coarse_res_psi_deg)
     c.coarse_max_range_m, c.coarse_stride, c.coarse_candidates = s.coarse_max_range_m, s.coarse_stride, s.coarse_candidates
