@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from rotornav import LaserRangeFinder, LaserScan, OccupancyGrid, Pose2, wrap_angle
-from rotornav.bench import lap_poses
+from rotornav.bench import slam_flight
 from rotornav.config import MatcherSettings, SlamSettings
 from rotornav.slam.matcher import ScanMatcher
 from rotornav.slam.slam import Slam
@@ -116,29 +116,15 @@ def test_predict_models():
 
 
 def test_simulated_flight_is_accurate_and_does_not_drift():
-    """A flight of 600 scans (2.5 cm apart) through an office with 1.5 % range noise and
-    guesses up to 0.2 m and 5 deg off; the SLAM error is checked against the truth."""
-    world = generate("office", 0)
-    poses = lap_poses(world, 0.025)[:600]
-    rng = np.random.default_rng(0)
-    slam = Slam()
-    slam.update(LASER.scan(world, poses[0], rng), poses[0])
-    pos, head = [], []
-    for p in poses[1:]:
-        r, a = 0.2 * math.sqrt(rng.random()), rng.uniform(-math.pi, math.pi)
-        guess = Pose2(p.x + r * math.cos(a), p.y + r * math.sin(a), p.psi + math.radians(rng.uniform(-5, 5)))
-        e = slam.update(LASER.scan(world, p, rng), guess)
-        d = p.between(e.pose)
-        pos.append(math.hypot(d.x, d.y))
-        head.append(math.degrees(abs(d.psi)))
-    pos, head = np.array(pos), np.array(head)
-    rms = lambda v: float(np.sqrt(np.mean(v**2)))  # noqa: E731
-    # Measured on this flight: 1.7 cm and 0.08 deg RMS, every scan matched; the error grows
-    # along the corridor (first 100 scans 0.5 cm, last 100 2.7 cm): the issue's 1 cm and
-    # no-drift targets are not met yet. These bounds guard against regressions.
-    assert rms(pos) < 0.025 and rms(head) < 0.15
-    assert sum(e.matched for e in slam.estimates) == len(slam.estimates)
-    assert rms(pos[:100]) < 0.01 and rms(pos[-100:]) < 0.04
+    """600 scans (2.5 cm apart) through an office with 1.5 % range noise and guesses up to
+    0.2 m and 5 deg off; the SLAM error is checked against the simulator's truth."""
+    r = slam_flight(600)
+    # Measured: 1.7 cm and 0.08 deg RMS, every scan matched; the error grows along the
+    # corridor (first 200 scans under 1 cm): the issue's 1 cm and no-drift targets are not
+    # met yet. These bounds guard against regressions.
+    assert r["matched"] == 600
+    assert r["position_rms_m"] < 0.025 and r["heading_rms_deg"] < 0.15
+    assert r["first_200_position_rms_m"] < 0.01 and r["last_200_position_rms_m"] < 0.04
 
 
 def test_matcher_settings_are_validated():
