@@ -1,9 +1,72 @@
 #include "astar.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
 #include <vector>
 
 namespace rotornav {
+
+AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c0, int r1, int c1,
+                  int heuristic) {
+  AStarResult out;
+  const std::size_t n = static_cast<std::size_t>(rows) * cols;
+  auto free_at = [&](int r, int c) {
+    return r >= 0 && c >= 0 && r < rows && c < cols && !blocked[static_cast<std::size_t>(r) * cols + c];
+  };
+  if (!free_at(r0, c0) || !free_at(r1, c1)) return out;
+  constexpr double kSqrt2 = 1.4142135623730951;
+  auto h = [&](int r, int c) {
+    const double dr = std::abs(r - r1), dc = std::abs(c - c1);
+    if (heuristic == 1) return std::max(dr, dc) + (kSqrt2 - 1.0) * std::min(dr, dc);
+    return std::sqrt(dr * dr + dc * dc);
+  };
+  std::vector<double> g(n, std::numeric_limits<double>::infinity());
+  std::vector<std::int32_t> parent(n, -1);
+  std::vector<std::uint8_t> closed(n, 0);
+  // Open list: (f, -g) so that among equal f the deeper node comes first (fewer expansions).
+  using Entry = std::pair<std::pair<double, double>, std::uint32_t>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+  const std::uint32_t s = static_cast<std::uint32_t>(r0 * cols + c0), t = static_cast<std::uint32_t>(r1 * cols + c1);
+  g[s] = 0.0;
+  open.push({{h(r0, c0), 0.0}, s});
+  static const int dr[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+  static const int dc[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  while (!open.empty()) {
+    const std::uint32_t u = open.top().second;
+    open.pop();
+    if (closed[u]) continue;
+    closed[u] = 1;
+    ++out.expanded;
+    if (u == t) break;
+    const int r = static_cast<int>(u / cols), c = static_cast<int>(u % cols);
+    for (int k = 0; k < 8; ++k) {
+      const int rr = r + dr[k], cc = c + dc[k];
+      if (!free_at(rr, cc)) continue;
+      if (k >= 4 && !(free_at(r + dr[k], c) && free_at(r, c + dc[k]))) continue;  // no corner cutting
+      const std::uint32_t v = static_cast<std::uint32_t>(rr * cols + cc);
+      if (closed[v]) continue;
+      const double ng = g[u] + (k >= 4 ? kSqrt2 : 1.0);
+      if (ng < g[v]) {
+        g[v] = ng;
+        parent[v] = static_cast<std::int32_t>(u);
+        open.push({{ng + h(rr, cc), -ng}, v});
+      }
+    }
+  }
+  if (!closed[t]) return out;
+  out.found = true;
+  out.length = g[t];
+  std::vector<std::int32_t> rev;
+  for (std::int64_t v = t; v >= 0; v = parent[static_cast<std::size_t>(v)]) {
+    rev.push_back(static_cast<std::int32_t>(v % cols));
+    rev.push_back(static_cast<std::int32_t>(v / cols));
+    if (v == s) break;
+  }
+  out.path.assign(rev.rbegin(), rev.rend());  // (row, col) pairs from the start
+  return out;
+}
 
 void bfs_steps(const std::uint8_t* blocked, int rows, int cols, int r0, int c0, bool eight,
                std::int32_t* dist) {

@@ -1,9 +1,24 @@
-// Searches on 2D occupancy rasters: breadth-first reachability now, A* with the planner.
+// Searches on 2D occupancy rasters: A* (8-connected, no corner cutting), breadth-first
+// reachability and region labels.
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 namespace rotornav {
+
+struct AStarResult {
+  bool found = false;
+  double length = 0;              // path length in cells (straight 1, diagonal sqrt 2)
+  std::vector<std::int32_t> path; // row, col pairs from start to goal
+  std::int64_t expanded = 0;      // nodes taken off the open list
+};
+
+// A* over the free cells (blocked == 0) of a rows x cols raster, row-major: 8-connected,
+// a straight step costs 1 and a diagonal sqrt(2), and a diagonal step needs both side
+// cells free. heuristic 0: Euclidean, 1: octile (both admissible and consistent).
+AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c0, int r1, int c1,
+                  int heuristic);
 
 // Breadth-first steps from cell (r0, c0) over the free cells (blocked == 0) of a
 // rows x cols raster, row-major; 4-connected, or 8-connected without corner cutting

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "astar.hpp"
+#include "field.hpp"
 #include "grid.hpp"
 #include "match.hpp"
 #include "raycast.hpp"
@@ -150,17 +151,18 @@ NB_MODULE(_core, m) {
            },
            "ix0"_a, "iy0"_a, "nx"_a, "ny"_a)
       .def("coarsen",
-           [](const HitGrid& g, int factor, std::uint16_t threshold, std::int64_t cx0, std::int64_t cy0, int cnx, int cny) {
+           [](const HitGrid& g, int factor, std::uint16_t threshold, std::int64_t cx0, std::int64_t cy0, int cnx, int cny,
+              std::uint32_t min_hits) {
              if (cnx <= 0 || cny <= 0) throw std::invalid_argument("coarse window must have positive size");
              std::uint8_t* out;
              auto arr = owned<std::uint8_t>(cny, cnx, &out, true);
              {
                nb::gil_scoped_release release;
-               g.coarsen(factor, threshold, cx0, cy0, cnx, cny, out);
+               g.coarsen(factor, threshold, cx0, cy0, cnx, cny, out, min_hits);
              }
              return arr;
            },
-           "factor"_a, "threshold"_a, "cx0"_a, "cy0"_a, "cnx"_a, "cny"_a);
+           "factor"_a, "threshold"_a, "cx0"_a, "cy0"_a, "cnx"_a, "cny"_a, "min_hits"_a = 1);
 
   nb::class_<MatchSettings>(m, "MatchSettings")
       .def(nb::init<>())
@@ -231,6 +233,72 @@ NB_MODULE(_core, m) {
         },
         "grid"_a, "field"_a.none(), "ranges"_a, "angle_min"_a, "increment"_a, "range_min"_a, "range_max"_a, "gx"_a,
         "gy"_a, "gpsi"_a, "settings"_a);
+
+  nb::class_<FieldSettings>(m, "FieldSettings")
+      .def(nb::init<>())
+      .def_rw("goal_intensity", &FieldSettings::goal_intensity)
+      .def_rw("obstacle_intensity", &FieldSettings::obstacle_intensity)
+      .def_rw("radius_m", &FieldSettings::radius_m)
+      .def_rw("half_angle_rad", &FieldSettings::half_angle_rad)
+      .def_rw("hit_cap", &FieldSettings::hit_cap)
+      .def_rw("threshold", &FieldSettings::threshold)
+      .def_rw("mass_kg", &FieldSettings::mass_kg)
+      .def_rw("max_speed_mps", &FieldSettings::max_speed_mps)
+      .def_rw("min_turn_radius_m", &FieldSettings::min_turn_radius_m)
+      .def_rw("dt_s", &FieldSettings::dt_s)
+      .def_rw("goal_tolerance_m", &FieldSettings::goal_tolerance_m)
+      .def_rw("max_steps", &FieldSettings::max_steps)
+      ;
+
+  m.def("field_force",
+        [](const HitGrid& g, double x, double y, double psi, double gx, double gy, const FieldSettings& s) {
+          double fx, fy;
+          {
+            nb::gil_scoped_release release;
+            field_force(g, x, y, psi, gx, gy, s, &fx, &fy);
+          }
+          return nb::make_tuple(fx, fy);
+        },
+        "grid"_a, "x"_a, "y"_a, "psi"_a, "gx"_a, "gy"_a, "settings"_a);
+
+  m.def("field_path",
+        [](const HitGrid& g, double x, double y, double psi, double v0, double gx, double gy, const FieldSettings& s) {
+          FieldPath p;
+          {
+            nb::gil_scoped_release release;
+            p = field_path(g, x, y, psi, v0, gx, gy, s);
+          }
+          const std::size_t n = p.xs.size();
+          double* out;
+          auto arr = owned<double>(n, 4, &out, true);
+          for (std::size_t i = 0; i < n; ++i) {
+            out[4 * i] = p.xs[i];
+            out[4 * i + 1] = p.ys[i];
+            out[4 * i + 2] = p.psis[i];
+            out[4 * i + 3] = p.speeds[i];
+          }
+          return nb::make_tuple(arr, p.reached);
+        },
+        "grid"_a, "x"_a, "y"_a, "psi"_a, "v0"_a, "gx"_a, "gy"_a, "settings"_a);
+
+  m.def("segment_clear", &segment_clear, "grid"_a, "x0"_a, "y0"_a, "x1"_a, "y1"_a, "radius_m"_a, "threshold"_a,
+        nb::call_guard<nb::gil_scoped_release>());
+
+  m.def("astar",
+        [](In<std::uint8_t, nb::ndim<2>> blocked, int r0, int c0, int r1, int c1, int heuristic) {
+          const int rows = static_cast<int>(blocked.shape(0)), cols = static_cast<int>(blocked.shape(1));
+          AStarResult r;
+          {
+            nb::gil_scoped_release release;
+            r = astar(blocked.data(), rows, cols, r0, c0, r1, c1, heuristic);
+          }
+          const std::size_t k = r.path.size() / 2;
+          std::int32_t* out;
+          auto arr = owned<std::int32_t>(k, 2, &out, true);
+          std::copy(r.path.begin(), r.path.end(), out);
+          return nb::make_tuple(r.found, r.length, arr, r.expanded);
+        },
+        "blocked"_a, "r0"_a, "c0"_a, "r1"_a, "c1"_a, "heuristic"_a);
 
   m.def("bfs_steps",
         [](In<std::uint8_t, nb::ndim<2>> blocked, int r0, int c0, bool eight) {

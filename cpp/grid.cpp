@@ -217,14 +217,18 @@ void HitGrid::window(std::int64_t ix0, std::int64_t iy0, int nx, int ny, std::ui
 }
 
 void HitGrid::coarsen(int factor, std::uint16_t threshold, std::int64_t cx0, std::int64_t cy0,
-                      int cnx, int cny, std::uint8_t* out) const {
+                      int cnx, int cny, std::uint8_t* out, std::uint32_t min_hits) const {
   if (factor < 1) throw std::invalid_argument("coarsening factor must be at least 1");
   if (threshold == 0) throw std::invalid_argument("coarsening threshold must be at least 1 hit");
-  std::fill(out, out + static_cast<std::size_t>(cnx) * cny, 0);
+  const std::size_t n = static_cast<std::size_t>(cnx) * cny;
+  std::fill(out, out + n, 0);
+  std::vector<std::uint32_t> sum(min_hits > 1 ? n : 0, 0);
   for_each_hit(threshold, cx0 * factor, cy0 * factor, (cx0 + cnx) * factor - 1, (cy0 + cny) * factor - 1,
-               [&](std::int64_t ix, std::int64_t iy, std::uint16_t) {
+               [&](std::int64_t ix, std::int64_t iy, std::uint16_t c) {
                  const std::int64_t cx = floor_div(ix, factor) - cx0, cy = floor_div(iy, factor) - cy0;
-                 out[static_cast<std::size_t>(cy) * cnx + cx] = 1;
+                 const std::size_t k = static_cast<std::size_t>(cy) * cnx + cx;
+                 if (min_hits <= 1) out[k] = 1;
+                 else if ((sum[k] += c) >= min_hits) out[k] = 1;
                });
 }
 

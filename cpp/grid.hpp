@@ -51,11 +51,11 @@ class HitGrid {
   // row 0 at iy0 (the lowest y); zero where nothing was seen.
   void window(std::int64_t ix0, std::int64_t iy0, int nx, int ny, std::uint16_t* out) const;
 
-  // Marks coarse cells of factor x factor fine cells that hold a cell whose count reaches
-  // threshold, in the window of cnx x cny coarse cells from coarse cell (cx0, cy0);
-  // out is row-major with row 0 at cy0. Only allocated tiles are visited.
+  // Marks coarse cells of factor x factor fine cells whose fine cells at or over threshold
+  // hold at least min_hits hits together, in the window of cnx x cny coarse cells from
+  // coarse cell (cx0, cy0); out is row-major with row 0 at cy0. Only allocated tiles are visited.
   void coarsen(int factor, std::uint16_t threshold, std::int64_t cx0, std::int64_t cy0, int cnx,
-               int cny, std::uint8_t* out) const;
+               int cny, std::uint8_t* out, std::uint32_t min_hits = 1) const;
 
   // Calls fn(ix, iy, count) for every cell at or over threshold inside the cell window
   // [ix0, ix1] x [iy0, iy1]; only allocated tiles that overlap it are visited.

@@ -118,6 +118,29 @@ class SlamSettings(_Settings):
     matcher: MatcherSettings = Field(default_factory=MatcherSettings)
 
 
+class PlannerSettings(_Settings):
+    """A* on a coarse grid, the potential field and the particle that flies it."""
+
+    astar_cell_m: float = Field(0.1, gt=0, le=5, description="A* cell, m (paper: 0.5; at 0.5 the inflated walls close the 0.9 m doors the Blade SR's rotor fits through); a multiple of the SLAM cell")
+    min_hits_per_cell: int = Field(3, ge=1, le=100000, description="an A* cell is an obstacle when its SLAM cells hold this many hits together: single noisy hits do not close a door")
+    heuristic: Literal["euclidean", "octile"] = Field("euclidean", description="A* heuristic")
+    inflation_margin_m: float = Field(0.05, ge=0, le=5, description="obstacles are inflated by the vehicle's radius plus this, m; with no path so, by the radius alone")
+    unknown_padding_m: float = Field(3.0, ge=0, le=100, description="the A* grid reaches this far past the known map, start and goal; unknown cells are free, m")
+    goal_tolerance_m: float = Field(0.3, gt=0, le=10, description="the goal counts as reached this close, m")
+    map_noise_m: float = Field(0.05, ge=0, le=1, description="line-of-sight checks on the fine grid use the vehicle's radius less this: noisy hits of a wall seen from afar lie a few cm in front of it, m")
+    goal_intensity: float = Field(1.0, gt=0, le=1000, description="I_goal of the field: the attraction, N (fictitious)")
+    obstacle_intensity: float = Field(0.05, ge=0, le=1000, description="I_obst of the field: repulsion per hit and metre of wall at 1 m, N")
+    field_radius_m: float = Field(2.0, gt=0, le=50, description="obstacle cells farther than this exert no force, m")
+    field_half_angle_deg: float = Field(60.0, gt=0, le=180, description="only cells within this angle of the heading push (paper: 60)")
+    hit_cap: float = Field(5.0, gt=0, le=65535, description="a cell's hit count weighs at most this in the field")
+    mass_kg: float = Field(1.0, gt=0, le=1000, description="fictitious mass of the particle")
+    max_speed_mps: float = Field(1.0, gt=0, le=20, description="speed limit of the planned trajectory, m/s")
+    min_turn_radius_m: float = Field(0.5, gt=0, le=50, description="minimum turning radius of the planned trajectory, m")
+    dt_s: float = Field(0.05, gt=0, le=1, description="integration step of the particle, s")
+    max_field_steps: int = Field(1500, ge=10, le=100000, description="a field trajectory ends after this many steps")
+    turn_in_hover_deg: float = Field(60.0, gt=0, le=180, description="when the way on lies more than this off the heading, stop and turn in hover (the paper's regime 4)")
+
+
 class VehicleSettings(_Settings):
     """Outer dimensions of the vehicle; defaults: Blade SR as in the paper's setup."""
 
@@ -147,6 +170,7 @@ class Settings(_Settings):
     laser: LaserSettings = Field(default_factory=LaserSettings)
     grid: GridSettings = Field(default_factory=GridSettings)
     slam: SlamSettings = Field(default_factory=SlamSettings)
+    planner: PlannerSettings = Field(default_factory=PlannerSettings)
     vehicle: VehicleSettings = Field(default_factory=VehicleSettings)
     world: WorldSettings = Field(default_factory=WorldSettings)
 

@@ -2,7 +2,8 @@
 
 Every generator returns a World with a default start pose and goal that are free for
 the vehicle's disc and connected to each other; sizes (doors, aisles, gaps) are chosen
-for a disc of up to about 0.35 m radius, the Blade SR's main rotor being 0.276 m.
+for a disc of up to about 0.35 m radius, the Blade SR's main rotor being 0.276 m; doors are 1.1 to 1.4 m wide,
+which leaves the rotor disc a margin for SLAM and laser noise on either side.
 """
 
 from __future__ import annotations
@@ -65,7 +66,7 @@ def office(rng: np.random.Generator) -> World:
         cuts = _partition(rng, length, 3.0, 5.0)
         doors = []
         for i in range(len(cuts) - 1):
-            width = rng.uniform(0.9, 1.2)
+            width = rng.uniform(1.1, 1.4)
             at = rng.uniform(cuts[i] + 0.4, cuts[i + 1] - 0.4 - width)
             doors.append((at, at + width))
             centres[side, i] = ((cuts[i] + cuts[i + 1]) / 2, (y_lo + y_hi) / 2)
@@ -73,7 +74,7 @@ def office(rng: np.random.Generator) -> World:
         for x in cuts[1:-1]:
             gaps = []
             if rng.random() < 0.3:  # a door between neighbouring rooms
-                width = rng.uniform(0.9, 1.1)
+                width = rng.uniform(1.1, 1.3)
                 at = rng.uniform(y_lo + 0.4, y_hi - 0.4 - width)
                 gaps.append((at, at + width))
             walls += _wall_with_gaps(x, y_lo, y_hi, gaps, horizontal=False)

@@ -1,0 +1,94 @@
+#include "field.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace rotornav {
+
+namespace {
+
+inline std::int64_t cell_floor(double v, double cell) { return static_cast<std::int64_t>(std::floor(v / cell)); }
+
+}  // namespace
+
+void field_force(const HitGrid& grid, double x, double y, double psi, double gx, double gy,
+                 const FieldSettings& s, double* fx, double* fy) {
+  double ax = 0.0, ay = 0.0;
+  const double dgx = gx - x, dgy = gy - y, dg = std::hypot(dgx, dgy);
+  if (dg > 0.0) {
+    ax = s.goal_intensity * dgx / dg;
+    ay = s.goal_intensity * dgy / dg;
+  }
+  const double c = grid.cell_m();
+  const double hx = std::cos(psi), hy = std::sin(psi);
+  const double cos_cone = std::cos(s.half_angle_rad), r2 = s.radius_m * s.radius_m;
+  double ox = 0.0, oy = 0.0;
+  grid.for_each_hit(s.threshold, cell_floor(x - s.radius_m, c), cell_floor(y - s.radius_m, c),
+                    cell_floor(x + s.radius_m, c), cell_floor(y + s.radius_m, c),
+                    [&](std::int64_t ix, std::int64_t iy, std::uint16_t h) {
+                      const double dx = (ix + 0.5) * c - x, dy = (iy + 0.5) * c - y;
+                      const double d2 = dx * dx + dy * dy;
+                      if (d2 > r2 || d2 == 0.0) return;
+                      const double d = std::sqrt(d2);
+                      if ((dx * hx + dy * hy) < cos_cone * d) return;  // outside the cone ahead
+                      const double w = std::min(static_cast<double>(h), s.hit_cap) * c / d2;
+                      ox -= w * dx;
+                      oy -= w * dy;
+                    });
+  *fx = ax + s.obstacle_intensity * ox;
+  *fy = ay + s.obstacle_intensity * oy;
+}
+
+FieldPath field_path(const HitGrid& grid, double x, double y, double psi, double v0, double gx,
+                     double gy, const FieldSettings& s) {
+  if (!(s.dt_s > 0) || !(s.mass_kg > 0) || !(s.min_turn_radius_m > 0) || !(s.max_speed_mps > 0))
+    throw std::invalid_argument("field path needs positive dt, mass, turning radius and speed limit");
+  FieldPath p;
+  double v = std::clamp(v0, 0.0, s.max_speed_mps);
+  auto record = [&] {
+    p.xs.push_back(x);
+    p.ys.push_back(y);
+    p.psis.push_back(psi);
+    p.speeds.push_back(v);
+  };
+  record();
+  for (int k = 0; k < s.max_steps; ++k) {
+    if (std::hypot(gx - x, gy - y) <= s.goal_tolerance_m) {
+      p.reached = true;
+      break;
+    }
+    double fx, fy;
+    field_force(grid, x, y, psi, gx, gy, s, &fx, &fy);
+    const double hx = std::cos(psi), hy = std::sin(psi);
+    const double at = (fx * hx + fy * hy) / s.mass_kg, an = (-fx * hy + fy * hx) / s.mass_kg;
+    // The turn rate never exceeds speed / minimum radius: a particle at rest cannot turn
+    // (the planner turns the vehicle in hover instead).
+    v = std::clamp(v + at * s.dt_s, 0.0, s.max_speed_mps);
+    const double rate = v > 0.0 ? std::clamp(an / v, -v / s.min_turn_radius_m, v / s.min_turn_radius_m) : 0.0;
+    psi = std::remainder(psi + rate * s.dt_s, 2.0 * M_PI);
+    x += v * std::cos(psi) * s.dt_s;
+    y += v * std::sin(psi) * s.dt_s;
+    record();
+    if (v == 0.0 && at <= 0.0) break;  // stalled: the force holds the particle back
+  }
+  return p;
+}
+
+bool segment_clear(const HitGrid& grid, double x0, double y0, double x1, double y1, double radius_m,
+                   std::uint16_t threshold) {
+  const double c = grid.cell_m();
+  const double ex = x1 - x0, ey = y1 - y0, len2 = ex * ex + ey * ey;
+  bool clear = true;
+  grid.for_each_hit(threshold, cell_floor(std::min(x0, x1) - radius_m, c), cell_floor(std::min(y0, y1) - radius_m, c),
+                    cell_floor(std::max(x0, x1) + radius_m, c), cell_floor(std::max(y0, y1) + radius_m, c),
+                    [&](std::int64_t ix, std::int64_t iy, std::uint16_t) {
+                      if (!clear) return;
+                      const double px = (ix + 0.5) * c - x0, py = (iy + 0.5) * c - y0;
+                      const double t = len2 > 0 ? std::clamp((px * ex + py * ey) / len2, 0.0, 1.0) : 0.0;
+                      if (std::hypot(px - t * ex, py - t * ey) < radius_m) clear = false;
+                    });
+  return clear;
+}
+
+}  // namespace rotornav

@@ -1,0 +1,138 @@
+"""Exploration with the planner alone: a point vehicle with perfect position and the laser
+flies the plan through an unknown world, mapping as it goes and replanning (the planner's
+test bed before the helicopter and the SLAM join it in the mission)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rotornav.config import Settings
+from rotornav.geometry import Pose2, wrap_angle
+from rotornav.planning.field import path_clear
+from rotornav.planning.planner import PathPlanner, Plan, optimal_length
+from rotornav.planning.astar import NoPathError
+from rotornav.sensors.laser import LaserRangeFinder
+from rotornav.slam.grid import OccupancyGrid
+
+
+@dataclass
+class Snapshot:
+    """The map and the plan at one cycle, for the figure."""
+
+    time_s: float
+    pose: Pose2
+    counts: tuple[np.ndarray, float, float]
+    plan: Plan
+    flown: np.ndarray
+
+
+@dataclass
+class Exploration:
+    """What the flight did. Poses are the true (and here also the known) ones."""
+
+    outcome: str                 # reached, unreachable, collision or timeout
+    reason: str
+    flown: np.ndarray            # rows of t (s), x, y, psi
+    replans: int
+    dead_ends: int
+    cycles: int
+    optimal_length_m: float
+    max_curvature: float         # of the flown path where it moved, 1/m
+    min_clearance_m: float       # nearest wall to the vehicle's centre along the flight
+    snapshots: list[Snapshot] = field(default_factory=list)
+
+    @property
+    def flown_length_m(self) -> float:
+        return float(np.sum(np.hypot(*np.diff(self.flown[:, 1:3], axis=0).T))) if len(self.flown) > 1 else 0.0
+
+    def summary(self) -> dict:
+        return {
+            "outcome": self.outcome, "reason": self.reason,
+            "flown_length_m": self.flown_length_m, "optimal_length_m": self.optimal_length_m,
+            "length_ratio": self.flown_length_m / self.optimal_length_m if self.optimal_length_m > 0 else math.nan,
+            "replans": self.replans, "dead_ends": self.dead_ends, "cycles": self.cycles,
+            "flight_time_s": float(self.flown[-1, 0]) if len(self.flown) else 0.0,
+            "max_curvature_per_m": self.max_curvature, "min_clearance_m": self.min_clearance_m,
+        }
+
+
+def explore(world, start: Pose2, goal, settings: Settings, rng: np.random.Generator | None = None,
+            cycle_s: float = 1.0, max_time_s: float = 600.0,
+            progress: Callable[[float, Pose2], None] | None = None) -> Exploration:
+    """Flies from ``start`` to ``goal``: every ``cycle_s`` the planner runs on the map seen so
+    far and the vehicle follows the field trajectory, taking a scan at every step of it."""
+    s = settings.planner
+    radius = settings.vehicle.radius_m
+    laser = LaserRangeFinder(settings.laser)
+    grid = OccupancyGrid(settings.grid)
+    planner = PathPlanner(s, radius)
+    pose, t, speed = start, 0.0, 0.0
+    grid.integrate(laser.scan(world, pose, rng), pose)
+    flown = [(t, pose.x, pose.y, pose.psi)]
+    snapshots: list[Snapshot] = []
+    dead_ends, cycles, stuck = 0, 0, 0
+    steps_per_cycle = max(1, round(cycle_s / s.dt_s))
+    try:
+        optimal = optimal_length(world, (start.x, start.y), goal, radius)
+    except NoPathError:
+        optimal = math.nan
+    outcome, reason = "timeout", f"not at the goal after {max_time_s} s"
+    last_status = None
+    while t < max_time_s:
+        plan = planner.step(grid, pose, goal, speed)
+        cycles += 1
+        if plan.status != last_status or cycles == 1:
+            snapshots.append(Snapshot(t, pose, grid.counts(), plan, np.array(flown)))
+        last_status = plan.status
+        if plan.status in ("reached", "unreachable"):
+            outcome, reason = plan.status, plan.reason
+            break
+        if plan.status == "turn":
+            # Stop, turn in hover towards the way on, look again.
+            dead_ends += plan.reason.startswith("dead end")
+            speed = 0.0
+            pose = Pose2(pose.x, pose.y, plan.turn_to)
+            t += abs(wrap_angle(plan.turn_to - flown[-1][3])) / math.radians(90.0)  # turn at 90 deg/s
+            grid.integrate(laser.scan(world, pose, rng), pose)
+            flown.append((t, pose.x, pose.y, pose.psi))
+            continue
+        states = plan.field.states[1 : steps_per_cycle + 1]
+        moved_from = (pose.x, pose.y)
+        hit = False
+        for k, (x, y, psi, v) in enumerate(states):
+            # The rest of the cycle's path, checked against what the last scans added.
+            if not plan.reason.startswith("crawl") and not path_clear(grid, states[k:], radius - s.map_noise_m):
+                break
+            t += s.dt_s
+            pose, speed = Pose2(x, y, psi), float(v)
+            if not world.disc_free(x, y, radius):
+                outcome, reason, hit = "collision", f"the rotor disc touched a wall at ({x:.2f}, {y:.2f})", True
+                flown.append((t, x, y, psi))
+                break
+            grid.integrate(laser.scan(world, pose, rng), pose)
+            flown.append((t, x, y, psi))
+        if progress:
+            progress(t, pose)
+        if hit:
+            break
+        stuck = stuck + 1 if math.hypot(pose.x - moved_from[0], pose.y - moved_from[1]) < 1e-6 else 0
+        if stuck >= 10:
+            outcome, reason = "timeout", "stuck: ten cycles without moving"
+            break
+    flown_arr = np.array(flown)
+    snapshots.append(Snapshot(t, pose, grid.counts(), plan, flown_arr))
+    return Exploration(outcome, reason, flown_arr, planner.replans, dead_ends, cycles, optimal,
+                       max_curvature(flown_arr), float(world.nearest_distance(flown_arr[:, 1], flown_arr[:, 2]).min()),
+                       snapshots)
+
+
+def max_curvature(flown: np.ndarray) -> float:
+    """Largest |dpsi / ds| over the steps that moved (turns in hover are not curvature), 1/m."""
+    ds = np.hypot(*np.diff(flown[:, 1:3], axis=0).T)
+    dpsi = np.abs(wrap_angle(np.diff(flown[:, 3])))
+    moving = ds > 1e-6
+    return float(np.max(dpsi[moving] / ds[moving])) if moving.any() else 0.0
