@@ -207,6 +207,86 @@ def slam(
                + (", reference.tum, evaluation.json" if result.references is not None else "") + ", config.yaml)")
 
 
+def _point(text: Optional[str], name: str) -> Optional[tuple[float, float]]:
+    if text is None:
+        return None
+    try:
+        x, y = (float(v) for v in text.split(","))
+    except ValueError:
+        _fail(f"{name} must be x,y in metres, got {text!r}")
+    return x, y
+
+
+@app.command()
+def plan(
+    world_spec: str = typer.Option("office", "--world", help=f"A generator ({', '.join(WORLD_KINDS)}) or a map file.", rich_help_panel="World"),
+    world_seed: int = typer.Option(0, "--world-seed", min=0, help="Seed of the generator.", rich_help_panel="World"),
+    start: Optional[str] = typer.Option(None, "--start", help="Start x,y in m [the world's default].", rich_help_panel="World"),
+    goal: Optional[str] = typer.Option(None, "--goal", help="Goal x,y in m [the world's default].", rich_help_panel="World"),
+    explore_: bool = typer.Option(False, "--explore", help="Fly a point vehicle with the laser through the unknown world, mapping and replanning.", rich_help_panel="Mode"),
+    seed: int = typer.Option(0, "--seed", min=0, help="Seed of the laser noise (with --explore).", rich_help_panel="Mode"),
+    out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
+    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file.", rich_help_panel="Settings"),
+) -> None:
+    """Plan a flight with A* and the potential field, on the known map or exploring.
+
+    Known map: plans from start to goal and writes path.json and plan.png (walls, A*
+    cells, field trajectory). With --explore, a point vehicle with perfect position and
+    the laser flies the plan in the unknown world, mapping as it goes and replanning, and
+    writes flown.tum, summary.json and explore.png (three snapshots, as the paper's Fig. 7a).
+    """
+    import numpy as np
+
+    from rotornav.explore import explore
+    from rotornav.geometry import Pose2
+    from rotornav.io.runs import make_run_dir
+    from rotornav.io.tum import write_tum
+    from rotornav.viz import plot_exploration, plot_plan
+
+    settings = _settings(config)
+    try:
+        w = resolve_world(world_spec, world_seed, settings)
+    except UserError as error:
+        _fail(str(error))
+    radius = settings.vehicle.radius_m
+    g = _point(goal, "--goal") or w.goal
+    s_xy = _point(start, "--start")
+    for name, (x, y) in (("--start", s_xy or (w.start.x, w.start.y)), ("--goal", g)):
+        xmin, ymin, xmax, ymax = w.bounds
+        if not (xmin <= x <= xmax and ymin <= y <= ymax):
+            _fail(f"{name} ({x}, {y}) lies outside the map [{xmin:.2f}, {xmax:.2f}] x [{ymin:.2f}, {ymax:.2f}]")
+        if not w.disc_free(x, y, radius):
+            _fail(f"{name} ({x}, {y}) is inside an obstacle for the vehicle's disc of radius {radius} m")
+    if s_xy is None:
+        start_pose = w.start
+    else:
+        start_pose = Pose2(s_xy[0], s_xy[1], math.atan2(g[1] - s_xy[1], g[0] - s_xy[0]))
+    folder = make_run_dir(out, f"plan_{w.name}")
+    result = explore(w, start_pose, g, settings, np.random.default_rng(seed), known_map=not explore_)
+    summary = {"world": w.name, "mode": "explore" if explore_ else "known map",
+               "start": [start_pose.x, start_pose.y, start_pose.psi], "goal": list(g), **result.summary()}
+    if explore_:
+        write_tum(folder / "flown.tum", result.flown[:, 0], [Pose2(x, y, p) for _, x, y, p in result.flown])
+        plot_exploration(w, result, folder / "explore.png", radius)
+        written = ["flown.tum", "summary.json", "explore.png"]
+    else:
+        first = result.snapshots[0].plan
+        path = {**summary, "astar_cells_m": first.waypoints.tolist(), "trajectory": result.flown[:, 1:].tolist(),
+                "trajectory_columns": ["x_m", "y_m", "psi_rad"]}
+        write_text_atomic(folder / "path.json", json.dumps(path) + "\n")
+        plot_plan(w, first.waypoints, result.flown[:, 1:3], folder / "plan.png", radius,
+                  f"{w.name}: A* and field trajectory, {result.flown_length_m:.1f} m (optimal {result.optimal_length_m:.1f} m)")
+        written = ["path.json", "summary.json", "plan.png"]
+    write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+    write_text_atomic(folder / "config.yaml", settings.to_yaml())
+    typer.echo(f"outcome   {result.outcome}: {result.reason}")
+    typer.echo(f"length    {result.flown_length_m:.2f} m flown, {result.optimal_length_m:.2f} m optimal for the disc "
+               f"(ratio {summary['length_ratio']:.3f}), {result.replans} A* replans, {result.dead_ends} dead ends")
+    typer.echo(f"wrote     {folder}/ ({', '.join(written + ['config.yaml'])})")
+    if result.outcome not in ("reached", "unreachable"):
+        raise typer.Exit(1)
+
+
 @app.command()
 def bench(
     json_path: Optional[Path] = typer.Option(None, "--json", help="Also write the figures as JSON to this file."),

@@ -122,14 +122,14 @@ class PlannerSettings(_Settings):
     """A* on a coarse grid, the potential field and the particle that flies it."""
 
     astar_cell_m: float = Field(0.1, gt=0, le=5, description="A* cell, m (paper: 0.5; at 0.5 the inflated walls close the 0.9 m doors the Blade SR's rotor fits through); a multiple of the SLAM cell")
-    min_hits_per_cell: int = Field(3, ge=1, le=100000, description="an A* cell is an obstacle when its SLAM cells hold this many hits together: single noisy hits do not close a door")
+    obstacle_hits: int = Field(2, ge=1, le=65535, description="for A*, a SLAM cell is an obstacle once hit this often: far, noisy hits seldom land twice in one cell, so they do not close a door, while the walls nearby are hit again and again")
     heuristic: Literal["euclidean", "octile"] = Field("euclidean", description="A* heuristic")
     inflation_margin_m: float = Field(0.05, ge=0, le=5, description="obstacles are inflated by the vehicle's radius plus this, m; with no path so, by the radius alone")
     unknown_padding_m: float = Field(3.0, ge=0, le=100, description="the A* grid reaches this far past the known map, start and goal; unknown cells are free, m")
     goal_tolerance_m: float = Field(0.3, gt=0, le=10, description="the goal counts as reached this close, m")
     map_noise_m: float = Field(0.05, ge=0, le=1, description="line-of-sight checks on the fine grid use the vehicle's radius less this: noisy hits of a wall seen from afar lie a few cm in front of it, m")
     goal_intensity: float = Field(1.0, gt=0, le=1000, description="I_goal of the field: the attraction, N (fictitious)")
-    obstacle_intensity: float = Field(0.05, ge=0, le=1000, description="I_obst of the field: repulsion per hit and metre of wall at 1 m, N")
+    obstacle_intensity: float = Field(0.2, ge=0, le=1000, description="I_obst of the field: repulsion per hit and metre of wall at 1 m, N")
     field_radius_m: float = Field(2.0, gt=0, le=50, description="obstacle cells farther than this exert no force, m")
     field_half_angle_deg: float = Field(60.0, gt=0, le=180, description="only cells within this angle of the heading push (paper: 60)")
     hit_cap: float = Field(5.0, gt=0, le=65535, description="a cell's hit count weighs at most this in the field")

@@ -25,7 +25,8 @@ class Snapshot:
 
     time_s: float
     pose: Pose2
-    counts: tuple[np.ndarray, float, float]
+    counts: tuple[np.ndarray, float, float]  # the grid's hit counts and their corner (grid.counts())
+    cell_m: float
     plan: Plan
     flown: np.ndarray
 
@@ -36,6 +37,7 @@ class Exploration:
 
     outcome: str                 # reached, unreachable, collision or timeout
     reason: str
+    goal: tuple[float, float]
     flown: np.ndarray            # rows of t (s), x, y, psi
     replans: int
     dead_ends: int
@@ -60,18 +62,36 @@ class Exploration:
         }
 
 
+def grid_from_world(world, settings: Settings, hits: int = 5) -> OccupancyGrid:
+    """A grid that knows the whole map: ``hits`` hits in every cell a wall crosses."""
+    grid = OccupancyGrid(settings.grid)
+    step = 0.5 * grid.cell_m
+    for x0, y0, x1, y1 in world.segments:
+        n = max(2, int(math.hypot(x1 - x0, y1 - y0) / step) + 1)
+        cells = {grid.cell_of(x0 + f * (x1 - x0), y0 + f * (y1 - y0)) for f in np.linspace(0.0, 1.0, n)}
+        for ix, iy in cells:
+            grid.add_hits((ix + 0.5) * grid.cell_m, (iy + 0.5) * grid.cell_m, hits)
+    return grid
+
+
 def explore(world, start: Pose2, goal, settings: Settings, rng: np.random.Generator | None = None,
-            cycle_s: float = 1.0, max_time_s: float = 600.0,
+            cycle_s: float = 1.0, max_time_s: float = 600.0, known_map: bool = False,
             progress: Callable[[float, Pose2], None] | None = None) -> Exploration:
     """Flies from ``start`` to ``goal``: every ``cycle_s`` the planner runs on the map seen so
-    far and the vehicle follows the field trajectory, taking a scan at every step of it."""
+    far and the vehicle follows the field trajectory, taking a scan at every step of it.
+    With ``known_map`` the planner knows every wall from the start and no scan is taken."""
     s = settings.planner
     radius = settings.vehicle.radius_m
     laser = LaserRangeFinder(settings.laser)
-    grid = OccupancyGrid(settings.grid)
+    grid = grid_from_world(world, settings) if known_map else OccupancyGrid(settings.grid)
     planner = PathPlanner(s, radius)
     pose, t, speed = start, 0.0, 0.0
-    grid.integrate(laser.scan(world, pose, rng), pose)
+
+    def look(at: Pose2) -> None:
+        if not known_map:
+            grid.integrate(laser.scan(world, at, rng), at)
+
+    look(pose)
     flown = [(t, pose.x, pose.y, pose.psi)]
     snapshots: list[Snapshot] = []
     dead_ends, cycles, stuck = 0, 0, 0
@@ -81,13 +101,14 @@ def explore(world, start: Pose2, goal, settings: Settings, rng: np.random.Genera
     except NoPathError:
         optimal = math.nan
     outcome, reason = "timeout", f"not at the goal after {max_time_s} s"
-    last_status = None
+    next_snapshot = 0.0
     while t < max_time_s:
         plan = planner.step(grid, pose, goal, speed)
         cycles += 1
-        if plan.status != last_status or cycles == 1:
-            snapshots.append(Snapshot(t, pose, grid.counts(), plan, np.array(flown)))
-        last_status = plan.status
+        # Snapshots for the figure: the first cycle, every turn, and one every 5 s.
+        if cycles == 1 or plan.status == "turn" or t >= next_snapshot:
+            snapshots.append(Snapshot(t, pose, grid.counts(), grid.cell_m, plan, np.array(flown)))
+            next_snapshot = t + 5.0
         if plan.status in ("reached", "unreachable"):
             outcome, reason = plan.status, plan.reason
             break
@@ -97,7 +118,7 @@ def explore(world, start: Pose2, goal, settings: Settings, rng: np.random.Genera
             speed = 0.0
             pose = Pose2(pose.x, pose.y, plan.turn_to)
             t += abs(wrap_angle(plan.turn_to - flown[-1][3])) / math.radians(90.0)  # turn at 90 deg/s
-            grid.integrate(laser.scan(world, pose, rng), pose)
+            look(pose)
             flown.append((t, pose.x, pose.y, pose.psi))
             continue
         states = plan.field.states[1 : steps_per_cycle + 1]
@@ -113,7 +134,7 @@ def explore(world, start: Pose2, goal, settings: Settings, rng: np.random.Genera
                 outcome, reason, hit = "collision", f"the rotor disc touched a wall at ({x:.2f}, {y:.2f})", True
                 flown.append((t, x, y, psi))
                 break
-            grid.integrate(laser.scan(world, pose, rng), pose)
+            look(pose)
             flown.append((t, x, y, psi))
         if progress:
             progress(t, pose)
@@ -124,8 +145,8 @@ def explore(world, start: Pose2, goal, settings: Settings, rng: np.random.Genera
             outcome, reason = "timeout", "stuck: ten cycles without moving"
             break
     flown_arr = np.array(flown)
-    snapshots.append(Snapshot(t, pose, grid.counts(), plan, flown_arr))
-    return Exploration(outcome, reason, flown_arr, planner.replans, dead_ends, cycles, optimal,
+    snapshots.append(Snapshot(t, pose, grid.counts(), grid.cell_m, plan, flown_arr))
+    return Exploration(outcome, reason, (float(goal[0]), float(goal[1])), flown_arr, planner.replans, dead_ends, cycles, optimal,
                        max_curvature(flown_arr), float(world.nearest_distance(flown_arr[:, 1], flown_arr[:, 2]).min()),
                        snapshots)
 

@@ -68,7 +68,7 @@ class PathPlanner:
             x0, y0, x1, y1 = grid.bounds
             xs += [x0 - pad, x1 + pad]
             ys += [y0 - pad, y1 + pad]
-        raw = grid.coarsen(s.astar_cell_m, (min(xs), min(ys), max(xs), max(ys)), min_hits=s.min_hits_per_cell)
+        raw = grid.coarsen(s.astar_cell_m, (min(xs), min(ys), max(xs), max(ys)), threshold=s.obstacle_hits)
         self._raw = raw  # the cells with hits, before inflation
         margin = s.inflation_margin_m if margin_m is None else margin_m
         blocked = inflate(raw.blocked, raw.cell_m, self.radius_m + margin)
