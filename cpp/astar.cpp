@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
 #include <vector>
 
 namespace rotornav {
@@ -11,11 +10,17 @@ namespace rotornav {
 AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c0, int r1, int c1,
                   int heuristic) {
   AStarResult out;
-  const std::size_t n = static_cast<std::size_t>(rows) * cols;
-  auto free_at = [&](int r, int c) {
+  auto inside_free = [&](int r, int c) {
     return r >= 0 && c >= 0 && r < rows && c < cols && !blocked[static_cast<std::size_t>(r) * cols + c];
   };
-  if (!free_at(r0, c0) || !free_at(r1, c1)) return out;
+  if (!inside_free(r0, c0) || !inside_free(r1, c1)) return out;
+  // A copy with a blocked border of one cell: neighbours need no bounds checks.
+  const int W = cols + 2;
+  const std::size_t n = static_cast<std::size_t>(rows + 2) * W;
+  std::vector<std::uint8_t> wall(n, 1);
+  for (int r = 0; r < rows; ++r)
+    std::copy(blocked + static_cast<std::size_t>(r) * cols, blocked + static_cast<std::size_t>(r + 1) * cols,
+              wall.begin() + static_cast<std::ptrdiff_t>((r + 1) * W + 1));
   constexpr double kSqrt2 = 1.4142135623730951;
   auto h = [&](int r, int c) {
     const double dr = std::abs(r - r1), dc = std::abs(c - c1);
@@ -24,44 +29,48 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
   };
   std::vector<double> g(n, std::numeric_limits<double>::infinity());
   std::vector<std::int32_t> parent(n, -1);
-  std::vector<std::uint8_t> closed(n, 0);
-  // Open list: (f, -g) so that among equal f the deeper node comes first (fewer expansions).
-  using Entry = std::pair<std::pair<double, double>, std::uint32_t>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
-  const std::uint32_t s = static_cast<std::uint32_t>(r0 * cols + c0), t = static_cast<std::uint32_t>(r1 * cols + c1);
+  struct Node {
+    double f, g;
+    std::int32_t v;
+  };
+  // Smallest f first; among equal f the deeper node (larger g), which expands fewer nodes.
+  auto worse = [](const Node& a, const Node& b) { return a.f > b.f || (a.f == b.f && a.g < b.g); };
+  std::vector<Node> heap;
+  heap.reserve(1024);
+  const std::int32_t s = (r0 + 1) * W + c0 + 1, t = (r1 + 1) * W + c1 + 1;
   g[s] = 0.0;
-  open.push({{h(r0, c0), 0.0}, s});
-  static const int dr[8] = {1, -1, 0, 0, 1, 1, -1, -1};
-  static const int dc[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  while (!open.empty()) {
-    const std::uint32_t u = open.top().second;
-    open.pop();
-    if (closed[u]) continue;
-    closed[u] = 1;
+  heap.push_back({h(r0, c0), 0.0, s});
+  const int dr[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+  const int dc[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  const double cost[8] = {1, 1, 1, 1, kSqrt2, kSqrt2, kSqrt2, kSqrt2};
+  while (!heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), worse);
+    const Node u = heap.back();
+    heap.pop_back();
+    if (u.g > g[u.v]) continue;  // a stale entry: the cell was reached more cheaply since
     ++out.expanded;
-    if (u == t) break;
-    const int r = static_cast<int>(u / cols), c = static_cast<int>(u % cols);
+    if (u.v == t) break;
+    const int ur = u.v / W - 1, uc = u.v % W - 1;
     for (int k = 0; k < 8; ++k) {
-      const int rr = r + dr[k], cc = c + dc[k];
-      if (!free_at(rr, cc)) continue;
-      if (k >= 4 && !(free_at(r + dr[k], c) && free_at(r, c + dc[k]))) continue;  // no corner cutting
-      const std::uint32_t v = static_cast<std::uint32_t>(rr * cols + cc);
-      if (closed[v]) continue;
-      const double ng = g[u] + (k >= 4 ? kSqrt2 : 1.0);
+      const std::int32_t v = u.v + dr[k] * W + dc[k];
+      if (wall[v]) continue;
+      if (k >= 4 && (wall[u.v + dr[k] * W] || wall[u.v + dc[k]])) continue;  // no corner cutting
+      const double ng = u.g + cost[k];
       if (ng < g[v]) {
         g[v] = ng;
-        parent[v] = static_cast<std::int32_t>(u);
-        open.push({{ng + h(rr, cc), -ng}, v});
+        parent[v] = u.v;
+        heap.push_back({ng + h(ur + dr[k], uc + dc[k]), ng, v});
+        std::push_heap(heap.begin(), heap.end(), worse);
       }
     }
   }
-  if (!closed[t]) return out;
+  if (!std::isfinite(g[t])) return out;
   out.found = true;
   out.length = g[t];
   std::vector<std::int32_t> rev;
-  for (std::int64_t v = t; v >= 0; v = parent[static_cast<std::size_t>(v)]) {
-    rev.push_back(static_cast<std::int32_t>(v % cols));
-    rev.push_back(static_cast<std::int32_t>(v / cols));
+  for (std::int32_t v = t; v >= 0; v = parent[v]) {
+    rev.push_back(v % W - 1);
+    rev.push_back(v / W - 1);
     if (v == s) break;
   }
   out.path.assign(rev.rbegin(), rev.rend());  // (row, col) pairs from the start

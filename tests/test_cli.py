@@ -78,7 +78,8 @@ def test_bench_writes_json(tmp_path):
     r = runner.invoke(app, ["bench", "--runs", "3", "--json", str(path)])
     assert r.exit_code == 0, r.output
     result = json.loads(path.read_text())
-    assert set(result["figures"]) == {"laser_scan_ms", "virtual_scan_ms", "grid_integrate_ms", "slam_update_ms"}
+    assert set(result["figures"]) == {"laser_scan_ms", "virtual_scan_ms", "grid_integrate_ms", "slam_update_ms",
+                                      "astar_replan_ms", "field_step_ms"}
     assert all(v > 0 for v in result["figures"].values())
     assert result["details"]["laser_scan_ms"]["runs"] == 3 and result["machine"]["cores"] >= 1
     r = runner.invoke(app, ["bench", "--only", "nope"])
@@ -144,3 +145,29 @@ def test_slam_on_the_real_logs(shared_data, tmp_path):
         summary = json.loads((out / "summary.json").read_text())
         assert summary["matched_fraction"] >= floor, (name, summary["matched_fraction"])
         assert (out / "evaluation.json").exists()
+
+
+def test_plan_known_map_and_explore(tmp_path):
+    r = runner.invoke(app, ["plan", "--world", "dead-end", "--world-seed", "1", "--out", str(tmp_path / "known")])
+    assert r.exit_code == 0, r.output
+    path = json.loads((tmp_path / "known" / "path.json").read_text())
+    assert path["outcome"] == "reached" and len(path["astar_cells_m"]) > 10 and len(path["trajectory"]) > 10
+    assert (tmp_path / "known" / "plan.png").exists()
+    r = runner.invoke(app, ["plan", "--world", "pillars", "--explore", "--out", str(tmp_path / "explore")])
+    assert r.exit_code == 0, r.output
+    summary = json.loads((tmp_path / "explore" / "summary.json").read_text())
+    for key in ("outcome", "flown_length_m", "optimal_length_m", "replans"):
+        assert key in summary
+    assert summary["outcome"] == "reached"
+    # The flown path stays within the planner's bounds relative to the disc's optimum.
+    assert summary["flown_length_m"] < 1.3 * summary["optimal_length_m"]
+    assert (tmp_path / "explore" / "flown.tum").exists() and (tmp_path / "explore" / "explore.png").exists()
+
+
+def test_plan_bad_start_and_goal(tmp_path):
+    r = runner.invoke(app, ["plan", "--world", "office", "--start", "0,0", "--out", str(tmp_path / "a")])
+    assert r.exit_code == 2 and "--start (0.0, 0.0) is inside an obstacle" in r.output
+    r = runner.invoke(app, ["plan", "--world", "office", "--goal", "500,1", "--out", str(tmp_path / "b")])
+    assert r.exit_code == 2 and "--goal (500.0, 1.0) lies outside the map" in r.output
+    r = runner.invoke(app, ["plan", "--world", "office", "--goal", "five", "--out", str(tmp_path / "c")])
+    assert r.exit_code == 2 and "--goal must be x,y" in r.output

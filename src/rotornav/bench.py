@@ -17,6 +17,8 @@ import numpy as np
 
 from rotornav.geometry import Pose2
 from rotornav.sensors.laser import LaserRangeFinder
+from rotornav.planning.astar import NoPathError, astar
+from rotornav.planning.field import PotentialField
 from rotornav.slam.grid import OccupancyGrid
 from rotornav.slam.slam import Slam
 from rotornav.world.generators import DEFAULT_RADIUS_M, generate
@@ -96,6 +98,16 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
     slam.grid = grid
     offsets = [Pose2(*rng.uniform(-0.07, 0.07, 2), np.radians(rng.uniform(-2, 2))) for _ in range(n)]
     fresh = [laser.scan(world, p, rng) for p in poses]
+    maze60 = []
+    while len(maze60) < 20:  # solvable random 60 x 60 grids
+        b = rng.random((60, 60)) < 0.25
+        b[0, 0] = b[59, 59] = False
+        try:
+            astar(b, (0, 0), (59, 59))
+        except NoPathError:
+            continue
+        maze60.append(b)
+    field = PotentialField()
     cases: dict[str, Callable[[int], object]] = {
         # One 1081-beam scan with noise in the office world.
         "laser_scan_ms": lambda i: laser.scan(world, poses[i % n], rng),
@@ -105,6 +117,10 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
         "grid_integrate_ms": lambda i: grid.integrate(scans[i % n], poses[i % n]),
         # One SLAM update: matching (coarse start, pattern search, re-casts) and the map update.
         "slam_update_ms": lambda i: slam.update(fresh[i % n], poses[i % n].compose(offsets[i % n])),
+        # A* on a 60 x 60 coarse grid (random obstacles, 25 %) between far corners.
+        "astar_replan_ms": lambda i: astar(maze60[i % len(maze60)], (0, 0), (59, 59)),
+        # One evaluation of the potential field's forces on the lap's 10 mm grid.
+        "field_step_ms": lambda i: field.force(grid, poses[i % n], world.goal),
     }
     unknown = sorted(set(only or []) - set(cases))
     if unknown:

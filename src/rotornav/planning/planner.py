@@ -58,9 +58,11 @@ class PathPlanner:
         self._path: np.ndarray | None = None  # current A* path, cell centres (m)
         self._raw: CoarseGrid | None = None
 
-    def coarse_grid(self, grid: OccupancyGrid, pose: Pose2, goal, margin_m: float | None = None) -> CoarseGrid:
-        """The inflated A* grid over the known map, the vehicle and the goal, padded;
-        obstacles grow by the vehicle's radius plus ``margin_m`` (default: the setting)."""
+    def coarse_grid(self, grid: OccupancyGrid, pose: Pose2, goal, margin_m: float | None = None,
+                    hits: int | None = None) -> CoarseGrid:
+        """The inflated A* grid over the known map, the vehicle and the goal, padded:
+        SLAM cells hit ``hits`` times (default: the setting) are obstacles, grown by the
+        vehicle's radius plus ``margin_m`` (default: the setting)."""
         s = self.settings
         pad = s.unknown_padding_m
         xs, ys = [pose.x - pad, pose.x + pad, goal[0] - pad, goal[0] + pad], [pose.y - pad, pose.y + pad, goal[1] - pad, goal[1] + pad]
@@ -68,7 +70,7 @@ class PathPlanner:
             x0, y0, x1, y1 = grid.bounds
             xs += [x0 - pad, x1 + pad]
             ys += [y0 - pad, y1 + pad]
-        raw = grid.coarsen(s.astar_cell_m, (min(xs), min(ys), max(xs), max(ys)), threshold=s.obstacle_hits)
+        raw = grid.coarsen(s.astar_cell_m, (min(xs), min(ys), max(xs), max(ys)), threshold=hits or s.obstacle_hits)
         self._raw = raw  # the cells with hits, before inflation
         margin = s.inflation_margin_m if margin_m is None else margin_m
         blocked = inflate(raw.blocked, raw.cell_m, self.radius_m + margin)
@@ -131,17 +133,20 @@ class PathPlanner:
         replanned, blocked_before = False, False
         if self._path is None or self._path_blocked(coarse, pose) or np.min(np.hypot(*(self._path - [pose.x, pose.y]).T)) > 2 * coarse.cell_m:
             blocked_before = self._path is not None and self._path_blocked(coarse, pose)
-            try:
-                self._path = self._astar(coarse, pose, goal)
-            except NoPathError:
-                # Without the margin, then: only the bare disc proves the goal out of reach.
-                coarse = self.coarse_grid(grid, pose, goal, 0.0)
+            # With the margin; then the bare disc; then only cells hit four times as often
+            # (stray far hits filtered): the goal is out of reach when even that has no path.
+            self._path = None
+            for margin, hits in ((None, s.obstacle_hits), (0.0, s.obstacle_hits), (0.0, 4 * s.obstacle_hits)):
+                if margin is not None or hits != s.obstacle_hits:
+                    coarse = self.coarse_grid(grid, pose, goal, margin, hits)
                 try:
                     self._path = self._astar(coarse, pose, goal)
+                    break
                 except NoPathError:
-                    self._path = None
-                    return Plan("unreachable", "the known map leaves no way to the goal for the vehicle's disc", empty,
-                                None, None, True, coarse=coarse)
+                    continue
+            if self._path is None:
+                return Plan("unreachable", "the known map leaves no way to the goal for the vehicle's disc", empty,
+                            None, None, True, coarse=coarse)
             self.replans += 1
             replanned = True
         else:
