@@ -29,6 +29,7 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
   };
   std::vector<double> g(n, std::numeric_limits<double>::infinity());
   std::vector<std::int32_t> parent(n, -1);
+  std::vector<double> hv(n, -1.0);  // heuristic of each cell, once computed
   struct Node {
     double f, g;
     std::int32_t v;
@@ -57,9 +58,10 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
       if (k >= 4 && (wall[u.v + dr[k] * W] || wall[u.v + dc[k]])) continue;  // no corner cutting
       const double ng = u.g + cost[k];
       if (ng < g[v]) {
+        if (!(hv[v] >= 0.0)) hv[v] = h(ur + dr[k], uc + dc[k]);  // once per cell: the sqrt is dear
         g[v] = ng;
         parent[v] = u.v;
-        heap.push_back({ng + h(ur + dr[k], uc + dc[k]), ng, v});
+        heap.push_back({ng + hv[v], ng, v});
         std::push_heap(heap.begin(), heap.end(), worse);
       }
     }
