@@ -14,59 +14,65 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
     return r >= 0 && c >= 0 && r < rows && c < cols && !blocked[static_cast<std::size_t>(r) * cols + c];
   };
   if (!inside_free(r0, c0) || !inside_free(r1, c1)) return out;
-  // A copy with a blocked border of one cell: neighbours need no bounds checks.
+  // A copy with a blocked border of one cell (no bounds checks); 1 = blocked, 2 = closed.
   const int W = cols + 2;
   const std::size_t n = static_cast<std::size_t>(rows + 2) * W;
-  std::vector<std::uint8_t> wall(n, 1);
+  std::vector<std::uint8_t> state(n, 1);
   for (int r = 0; r < rows; ++r)
     std::copy(blocked + static_cast<std::size_t>(r) * cols, blocked + static_cast<std::size_t>(r + 1) * cols,
-              wall.begin() + static_cast<std::ptrdiff_t>((r + 1) * W + 1));
+              state.begin() + static_cast<std::ptrdiff_t>((r + 1) * W + 1));
   constexpr double kSqrt2 = 1.4142135623730951;
+  const bool octile = heuristic == 1;
   auto h = [&](int r, int c) {
     const double dr = std::abs(r - r1), dc = std::abs(c - c1);
-    if (heuristic == 1) return std::max(dr, dc) + (kSqrt2 - 1.0) * std::min(dr, dc);
-    return std::sqrt(dr * dr + dc * dc);
+    return octile ? std::max(dr, dc) + (kSqrt2 - 1.0) * std::min(dr, dc) : std::sqrt(dr * dr + dc * dc);
   };
   std::vector<double> g(n, std::numeric_limits<double>::infinity());
   std::vector<std::int32_t> parent(n, -1);
-  std::vector<double> hv(n, -1.0);  // heuristic of each cell, once computed
+  // 16-byte open-list entries: f, g (as float, only to break ties towards the deeper
+  // node) and the cell. Smallest f first.
   struct Node {
-    double f, g;
+    double f;
+    float g;
     std::int32_t v;
   };
-  // Smallest f first; among equal f the deeper node (larger g), which expands fewer nodes.
   auto worse = [](const Node& a, const Node& b) { return a.f > b.f || (a.f == b.f && a.g < b.g); };
   std::vector<Node> heap;
   heap.reserve(1024);
   const std::int32_t s = (r0 + 1) * W + c0 + 1, t = (r1 + 1) * W + c1 + 1;
   g[s] = 0.0;
-  heap.push_back({h(r0, c0), 0.0, s});
+  heap.push_back({h(r0, c0), 0.0f, s});
   const int dr[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   const int dc[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  const double cost[8] = {1, 1, 1, 1, kSqrt2, kSqrt2, kSqrt2, kSqrt2};
+  std::int32_t step[8];
+  for (int k = 0; k < 8; ++k) step[k] = dr[k] * W + dc[k];
   while (!heap.empty()) {
     std::pop_heap(heap.begin(), heap.end(), worse);
-    const Node u = heap.back();
+    const std::int32_t u = heap.back().v;
     heap.pop_back();
-    if (u.g > g[u.v]) continue;  // a stale entry: the cell was reached more cheaply since
+    if (state[u] == 2) continue;  // closed already: a stale entry
+    state[u] = 2;
     ++out.expanded;
-    if (u.v == t) break;
-    const int ur = u.v / W - 1, uc = u.v % W - 1;
+    if (u == t) break;
+    const int ur = u / W - 1, uc = u % W - 1;
+    const double gu = g[u];
     for (int k = 0; k < 8; ++k) {
-      const std::int32_t v = u.v + dr[k] * W + dc[k];
-      if (wall[v]) continue;
-      if (k >= 4 && (wall[u.v + dr[k] * W] || wall[u.v + dc[k]])) continue;  // no corner cutting
-      const double ng = u.g + cost[k];
+      const std::int32_t v = u + step[k];
+      if (state[v]) continue;  // blocked or closed
+      double ng = gu + 1.0;
+      if (k >= 4) {
+        if (state[u + dr[k] * W] == 1 || state[u + dc[k]] == 1) continue;  // no corner cutting
+        ng = gu + kSqrt2;
+      }
       if (ng < g[v]) {
-        if (!(hv[v] >= 0.0)) hv[v] = h(ur + dr[k], uc + dc[k]);  // once per cell: the sqrt is dear
         g[v] = ng;
-        parent[v] = u.v;
-        heap.push_back({ng + hv[v], ng, v});
+        parent[v] = u;
+        heap.push_back({ng + h(ur + dr[k], uc + dc[k]), static_cast<float>(ng), v});
         std::push_heap(heap.begin(), heap.end(), worse);
       }
     }
   }
-  if (!std::isfinite(g[t])) return out;
+  if (!std::isfinite(g[t]) || state[t] != 2) return out;
   out.found = true;
   out.length = g[t];
   std::vector<std::int32_t> rev;
