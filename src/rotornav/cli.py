@@ -221,6 +221,7 @@ def _point(text: Optional[str], name: str) -> Optional[tuple[float, float]]:
 def plan(
     world_spec: str = typer.Option("office", "--world", help=f"A generator ({', '.join(WORLD_KINDS)}) or a map file.", rich_help_panel="World"),
     world_seed: int = typer.Option(0, "--world-seed", min=0, help="Seed of the generator.", rich_help_panel="World"),
+    cell_m: Optional[float] = typer.Option(None, "--cell-m", help="Cell size of a Moving AI map, m [settings: world.movingai_cell_m].", rich_help_panel="World"),
     start: Optional[str] = typer.Option(None, "--start", help="Start x,y in m [the world's default].", rich_help_panel="World"),
     goal: Optional[str] = typer.Option(None, "--goal", help="Goal x,y in m [the world's default].", rich_help_panel="World"),
     explore_: bool = typer.Option(False, "--explore", help="Fly a point vehicle with the laser through the unknown world, mapping and replanning.", rich_help_panel="Mode"),
@@ -243,7 +244,7 @@ def plan(
     from rotornav.io.tum import write_tum
     from rotornav.viz import plot_exploration, plot_plan
 
-    settings = _settings(config)
+    settings = _settings(config, world__movingai_cell_m=cell_m)
     try:
         w = resolve_world(world_spec, world_seed, settings)
     except UserError as error:
