@@ -36,20 +36,52 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
     float g;
     std::int32_t v;
   };
-  auto worse = [](const Node& a, const Node& b) { return a.f > b.f || (a.f == b.f && a.g < b.g); };
+  auto before = [](const Node& a, const Node& b) { return a.f < b.f || (a.f == b.f && a.g > b.g); };
+  // A 4-ary heap: half the levels of a binary one, and its four children share a cache line.
   std::vector<Node> heap;
   heap.reserve(1024);
+  auto push = [&](const Node& x) {
+    std::size_t i = heap.size();
+    heap.push_back(x);
+    while (i > 0) {
+      const std::size_t p = (i - 1) / 4;
+      if (!before(x, heap[p])) break;
+      heap[i] = heap[p];
+      i = p;
+    }
+    heap[i] = x;
+  };
+  auto pop = [&]() {
+    const Node top = heap.front();
+    const Node last = heap.back();
+    heap.pop_back();
+    const std::size_t m = heap.size();
+    if (m > 0) {
+      std::size_t i = 0;
+      while (true) {
+        const std::size_t c0 = 4 * i + 1;
+        if (c0 >= m) break;
+        std::size_t best = c0;
+        const std::size_t c1 = std::min(c0 + 4, m);
+        for (std::size_t c = c0 + 1; c < c1; ++c)
+          if (before(heap[c], heap[best])) best = c;
+        if (!before(heap[best], last)) break;
+        heap[i] = heap[best];
+        i = best;
+      }
+      heap[i] = last;
+    }
+    return top;
+  };
   const std::int32_t s = (r0 + 1) * W + c0 + 1, t = (r1 + 1) * W + c1 + 1;
   g[s] = 0.0;
-  heap.push_back({h(r0, c0), 0.0f, s});
+  push({h(r0, c0), 0.0f, s});
   const int dr[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   const int dc[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   std::int32_t step[8];
   for (int k = 0; k < 8; ++k) step[k] = dr[k] * W + dc[k];
   while (!heap.empty()) {
-    std::pop_heap(heap.begin(), heap.end(), worse);
-    const std::int32_t u = heap.back().v;
-    heap.pop_back();
+    const std::int32_t u = pop().v;
     if (state[u] == 2) continue;  // closed already: a stale entry
     state[u] = 2;
     ++out.expanded;
@@ -67,8 +99,7 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
       if (ng < g[v]) {
         g[v] = ng;
         parent[v] = u;
-        heap.push_back({ng + h(ur + dr[k], uc + dc[k]), static_cast<float>(ng), v});
-        std::push_heap(heap.begin(), heap.end(), worse);
+        push({ng + h(ur + dr[k], uc + dc[k]), static_cast<float>(ng), v});
       }
     }
   }

@@ -52,7 +52,8 @@ def astar(blocked, start, goal, heuristic: str = "euclidean") -> AStarPath:
         raise NoPathError(f"start cell {s} is blocked")
     if b[g]:
         raise NoPathError(f"goal cell {g} is blocked")
-    found, length, cells, expanded = _core.astar(np.ascontiguousarray(b, dtype=np.uint8), *s, *g, HEURISTICS[heuristic])
+    # bool and uint8 share their layout: a view, not a copy.
+    found, length, cells, expanded = _core.astar(np.ascontiguousarray(b).view(np.uint8), *s, *g, HEURISTICS[heuristic])
     if not found:
         raise NoPathError(f"no path from {s} to {g} over the free cells")
     return AStarPath(cells, float(length), int(expanded))
