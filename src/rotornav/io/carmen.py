@@ -93,7 +93,7 @@ def _robotlaser(tokens: list[str], where: str, number: int):
     # ROBOTLASER1 type start fov res max_range accuracy remission_mode n r1..rn m rem1..remm
     #   laser_x laser_y laser_theta robot_x robot_y robot_theta tv rv fwd side turn ts host logger_ts
     try:
-        start, fov = float(tokens[2]), float(tokens[3])
+        start = float(tokens[2])
         n = int(tokens[8])
         m = int(tokens[9 + n])
     except (IndexError, ValueError):
