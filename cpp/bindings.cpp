@@ -195,6 +195,7 @@ NB_MODULE(_core, m) {
       .def_rw("coarse_max_range_m", &MatchSettings::coarse_max_range_m)
       .def_rw("coarse_stride", &MatchSettings::coarse_stride)
       .def_rw("coarse_candidates", &MatchSettings::coarse_candidates)
+      .def_rw("coarse_skip_error", &MatchSettings::coarse_skip_error)
       ;
 
   nb::class_<MatchResult>(m, "MatchResult")

@@ -278,19 +278,30 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
     const double a = angle_min + static_cast<double>(i) * increment;
     pts.push_back({r * std::cos(a), r * std::sin(a)});
   }
-  // The coarse start's best poses (or the guess alone); the one whose search ends lowest wins.
-  std::vector<Candidate> starts;
-  if ((s.coarse_xy_m > 0.0 || s.coarse_psi_rad > 0.0) && field != nullptr && !field->empty())
-    starts = coarse_start(*field, pts, gx, gy, gpsi, s);
-  const double coarse_score = starts.empty() ? -1.0 : starts.front().score;
-  if (starts.empty()) starts.push_back({-1.0, gx, gy, gpsi});
+  int iterations = 0;
+  // A search from the guess first: when it ends with an error below coarse_skip_error the
+  // guess was good, and the coarse start is not needed.
   MatchResult best;
   best.error = kInf;
-  int iterations = 0;
-  for (std::size_t k = 0; k < starts.size(); ++k) {
-    const MatchResult r = refine(grid, pts, n, angle_min, increment, starts[k].x, starts[k].y, starts[k].psi, s);
-    iterations += r.iterations;
-    if (k == 0 || r.error < best.error) best = r;
+  const bool coarse = (s.coarse_xy_m > 0.0 || s.coarse_psi_rad > 0.0) && field != nullptr && !field->empty();
+  if (!coarse || s.coarse_skip_error > 0.0) {
+    best = refine(grid, pts, n, angle_min, increment, gx, gy, gpsi, s);
+    iterations += best.iterations;
+  }
+  double coarse_score = -1.0;
+  if (coarse && !(best.error < s.coarse_skip_error)) {
+    // The coarse start's best poses; the one whose search ends lowest wins.
+    const std::vector<Candidate> starts = coarse_start(*field, pts, gx, gy, gpsi, s);
+    if (!starts.empty()) coarse_score = starts.front().score;
+    for (const Candidate& c0 : starts) {
+      const MatchResult r = refine(grid, pts, n, angle_min, increment, c0.x, c0.y, c0.psi, s);
+      iterations += r.iterations;
+      if (r.error < best.error) best = r;
+    }
+    if (!std::isfinite(best.error) && starts.empty()) {
+      best = refine(grid, pts, n, angle_min, increment, gx, gy, gpsi, s);
+      iterations += best.iterations;
+    }
   }
   best.iterations = iterations;
   best.valid_points = static_cast<int>(pts.size());

@@ -44,6 +44,7 @@ struct MatchSettings {
   double coarse_max_range_m = 20.0;  // beams beyond this are not used in the coarse start
   int coarse_stride = 2;          // every k-th beam in the coarse start
   int coarse_candidates = 1;      // the search refines this many distinct best coarse poses
+  double coarse_skip_error = 0.0; // > 0: search from the guess first; below this error, no coarse start
 };
 
 // A blurred occupancy of the grid at a coarse cell (exp(-d^2 / 2 cell^2) of the distance d

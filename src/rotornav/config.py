@@ -103,6 +103,7 @@ class MatcherSettings(_Settings):
     coarse_max_range_m: float = Field(20.0, gt=0, le=1000, description="beams longer than this are left out of the coarse start, m")
     coarse_stride: int = Field(2, ge=1, le=64, description="the coarse start uses every k-th beam")
     coarse_candidates: int = Field(1, ge=1, le=50, description="the pattern search refines this many distinct best poses of the coarse start and keeps the lowest error")
+    coarse_skip_error: float = Field(0.9, ge=0, le=100, description="> 0: search from the guess first, and skip the coarse start when that ends below this error (sigmas); 0: always the coarse start")
     coarse_refresh_m: float = Field(2.0, gt=0, le=100, description="rebuild the coarse start's likelihood field when the guess is this far from where it was built, m")
     coarse_refresh_hits: int = Field(20000, ge=1, description="... or when this many hits were added to the grid since")
 

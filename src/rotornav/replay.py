@@ -35,6 +35,7 @@ LOG_PRESET = {
             "coarse_res_m": 0.1,
             "coarse_res_psi_deg": 2.0,
             "coarse_candidates": 3,
+            "coarse_skip_error": 0.0,  # key-framed scans: the guess is never good enough to skip it
         },
     },
 }

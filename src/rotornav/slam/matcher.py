@@ -47,6 +47,7 @@ def core_settings(s: MatcherSettings, threshold: int, max_range_m: float) -> _co
     c.coarse_xy_m, c.coarse_psi_rad = s.coarse_xy_m, math.radians(s.coarse_psi_deg)
     c.coarse_res_psi_rad = math.radians(s.coarse_res_psi_deg)
     c.coarse_max_range_m, c.coarse_stride, c.coarse_candidates = s.coarse_max_range_m, s.coarse_stride, s.coarse_candidates
+    c.coarse_skip_error = s.coarse_skip_error
     return c
 
 
