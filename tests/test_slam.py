@@ -119,9 +119,9 @@ def test_simulated_flight_is_accurate_and_does_not_drift():
     """600 scans (2.5 cm apart) through an office with 1.5 % range noise and guesses up to
     0.2 m and 5 deg off; the SLAM error is checked against the simulator's truth."""
     r = slam_flight(600)
-    # Measured: 1.7 cm and 0.08 deg RMS, every scan matched; the error grows along the
-    # corridor (first 200 scans under 1 cm): the issue's 1 cm and no-drift targets are not
-    # met yet. These bounds guard against regressions.
+    # Measured: 1.2 cm and 0.12 deg RMS, every scan matched; the error grows along the
+    # corridor (first 200 scans 0.8 cm, last 200 1.6 cm): the issue's 1 cm and no-drift
+    # targets are not met yet. These bounds guard against regressions.
     assert r["matched"] == 600
     assert r["position_rms_m"] < 0.025 and r["heading_rms_deg"] < 0.15
     assert r["first_200_position_rms_m"] < 0.01 and r["last_200_position_rms_m"] < 0.04
