@@ -114,7 +114,7 @@ def explore(world, start: Pose2, goal, settings: Settings, rng: np.random.Genera
             break
         if plan.status == "turn":
             # Stop, turn in hover towards the way on, look again.
-            dead_ends += plan.reason.startswith("dead end")
+            dead_ends += plan.dead_end
             speed = 0.0
             pose = Pose2(pose.x, pose.y, plan.turn_to)
             t += abs(wrap_angle(plan.turn_to - flown[-1][3])) / math.radians(90.0)  # turn at 90 deg/s
@@ -126,7 +126,7 @@ def explore(world, start: Pose2, goal, settings: Settings, rng: np.random.Genera
         hit = False
         for k, (x, y, psi, v) in enumerate(states):
             # The rest of the cycle's path, checked against what the last scans added.
-            if not plan.reason.startswith("crawl") and not path_clear(grid, states[k:], radius - s.map_noise_m):
+            if not plan.crawl and not path_clear(grid, states[k:], radius - s.map_noise_m):
                 break
             t += s.dt_s
             pose, speed = Pose2(x, y, psi), float(v)

@@ -28,6 +28,8 @@ class Plan:
     replanned: bool                  # A* ran again this cycle
     turn_to: float | None = None
     coarse: CoarseGrid | None = field(default=None, repr=False)
+    dead_end: bool = False           # the turn follows a path that a new obstacle blocked
+    crawl: bool = False              # the trajectory creeps along A* cells through a tight place
 
 
 def inflate(blocked: np.ndarray, cell_m: float, radius_m: float) -> np.ndarray:
@@ -156,12 +158,13 @@ class PathPlanner:
         # path it is the dead end of the paper's Fig. 7.
         bearing = math.atan2(target[1] - pose.y, target[0] - pose.x)
         if not crawl and abs(math.degrees(wrap_angle(bearing - pose.psi))) > s.turn_in_hover_deg:
-            why = "dead end: a new obstacle blocks the way ahead" if replanned and blocked_before else "the way on turns sharply"
-            return Plan("turn", why, self._path.copy(), target, None, replanned, bearing, coarse)
+            dead_end = replanned and blocked_before
+            why = "dead end: a new obstacle blocks the way ahead" if dead_end else "the way on turns sharply"
+            return Plan("turn", why, self._path.copy(), target, None, replanned, bearing, coarse, dead_end=dead_end)
         if crawl:
             # Along the A* cells, slowly: their centres keep the disc off the walls.
             return Plan("flying", "crawling through a tight place", self._path.copy(), target,
-                        straight_path(pose, target, 0.25 * s.max_speed_mps, s.dt_s), replanned, coarse=coarse)
+                        straight_path(pose, target, 0.25 * s.max_speed_mps, s.dt_s), replanned, coarse=coarse, crawl=True)
         path = self.field.path(grid, pose, target, speed_mps)
         stalled = not path.reached and path.states[-1, 3] == 0.0
         if stalled or not path_clear(grid, path.states, self.radius_m):
