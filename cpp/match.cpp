@@ -298,7 +298,7 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
       iterations += r.iterations;
       if (r.error < best.error) best = r;
     }
-    if (!std::isfinite(best.error) && starts.empty()) {
+    if (starts.empty() && s.coarse_skip_error <= 0.0) {  // no coarse pose: the guess alone, once
       best = refine(grid, pts, n, angle_min, increment, gx, gy, gpsi, s);
       iterations += best.iterations;
     }

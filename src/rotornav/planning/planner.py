@@ -58,13 +58,13 @@ class PathPlanner:
         self.field = PotentialField(self.settings)
         self.replans = 0
         self._path: np.ndarray | None = None  # current A* path, cell centres (m)
-        self._raw: CoarseGrid | None = None
 
     def coarse_grid(self, grid: OccupancyGrid, pose: Pose2, goal, margin_m: float | None = None,
-                    hits: int | None = None) -> CoarseGrid:
-        """The inflated A* grid over the known map, the vehicle and the goal, padded:
-        SLAM cells hit ``hits`` times (default: the setting) are obstacles, grown by the
-        vehicle's radius plus ``margin_m`` (default: the setting)."""
+                    hits: int | None = None) -> tuple[CoarseGrid, CoarseGrid]:
+        """The A* grids over the known map, the vehicle and the goal, padded, as (raw,
+        inflated): SLAM cells hit ``hits`` times (default: the setting) are obstacles, and
+        the inflated grid grows them by the vehicle's radius plus ``margin_m`` (default:
+        the setting)."""
         s = self.settings
         pad = s.unknown_padding_m
         xs, ys = [pose.x - pad, pose.x + pad, goal[0] - pad, goal[0] + pad], [pose.y - pad, pose.y + pad, goal[1] - pad, goal[1] + pad]
@@ -73,12 +73,11 @@ class PathPlanner:
             xs += [x0 - pad, x1 + pad]
             ys += [y0 - pad, y1 + pad]
         raw = grid.coarsen(s.astar_cell_m, (min(xs), min(ys), max(xs), max(ys)), threshold=hits or s.obstacle_hits)
-        self._raw = raw  # the cells with hits, before inflation
         margin = s.inflation_margin_m if margin_m is None else margin_m
         blocked = inflate(raw.blocked, raw.cell_m, self.radius_m + margin)
-        return CoarseGrid(raw.x0, raw.y0, raw.cell_m, blocked)
+        return raw, CoarseGrid(raw.x0, raw.y0, raw.cell_m, blocked)
 
-    def _astar(self, coarse: CoarseGrid, pose: Pose2, goal) -> np.ndarray:
+    def _astar(self, raw: CoarseGrid, coarse: CoarseGrid, pose: Pose2, goal) -> np.ndarray:
         """A* from the vehicle's cell to the goal's. When either lies inside the inflation,
         the inflated cells around it are freed, so a vehicle close to a wall can leave it."""
         s, g = coarse.cell_of(pose.x, pose.y), coarse.cell_of(*goal)
@@ -86,7 +85,7 @@ class PathPlanner:
         for r0, c0 in (s, g):
             if blocked[r0, c0]:  # inside the inflation: free its cells next to this one
                 rows, cols = slice(max(0, r0 - 1), r0 + 2), slice(max(0, c0 - 1), c0 + 2)
-                blocked[rows, cols] &= self._raw.blocked[rows, cols]
+                blocked[rows, cols] &= raw.blocked[rows, cols]
         path = astar(blocked, s, g, self.settings.heuristic)
         xy = np.column_stack(coarse.center(path.cells[:, 0], path.cells[:, 1]))
         xy[-1] = goal
@@ -131,18 +130,19 @@ class PathPlanner:
         empty = np.zeros((0, 2))
         if math.hypot(goal[0] - pose.x, goal[1] - pose.y) <= s.goal_tolerance_m:
             return Plan("reached", f"within {s.goal_tolerance_m} m of the goal", empty, None, None, False)
-        coarse = self.coarse_grid(grid, pose, goal)
-        replanned, blocked_before = False, False
-        if self._path is None or self._path_blocked(coarse, pose) or np.min(np.hypot(*(self._path - [pose.x, pose.y]).T)) > 2 * coarse.cell_m:
-            blocked_before = self._path is not None and self._path_blocked(coarse, pose)
+        raw, coarse = self.coarse_grid(grid, pose, goal)
+        replanned = False
+        blocked_before = self._path is not None and self._path_blocked(coarse, pose)
+        left = self._path is not None and np.min(np.hypot(*(self._path - [pose.x, pose.y]).T)) > 2 * coarse.cell_m
+        if self._path is None or blocked_before or left:
             # With the margin; then the bare disc; then only cells hit four times as often
             # (stray far hits filtered): the goal is out of reach when even that has no path.
             self._path = None
             for margin, hits in ((None, s.obstacle_hits), (0.0, s.obstacle_hits), (0.0, 4 * s.obstacle_hits)):
                 if margin is not None or hits != s.obstacle_hits:
-                    coarse = self.coarse_grid(grid, pose, goal, margin, hits)
+                    raw, coarse = self.coarse_grid(grid, pose, goal, margin, hits)
                 try:
-                    self._path = self._astar(coarse, pose, goal)
+                    self._path = self._astar(raw, coarse, pose, goal)
                     break
                 except NoPathError:
                     continue

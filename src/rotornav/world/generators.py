@@ -2,8 +2,9 @@
 
 Every generator returns a World with a default start pose and goal that are free for
 the vehicle's disc and connected to each other; sizes (doors, aisles, gaps) are chosen
-for a disc of up to about 0.35 m radius, the Blade SR's main rotor being 0.276 m; doors are 1.1 to 1.4 m wide,
-which leaves the rotor disc a margin for SLAM and laser noise on either side.
+for a disc of up to about 0.35 m radius, the Blade SR's main rotor being 0.276 m. Doors
+are 1.1 to 1.4 m wide, which leaves the rotor disc a margin for SLAM and laser noise on
+either side.
 """
 
 from __future__ import annotations

@@ -42,9 +42,9 @@ def free_raster(world: World, radius_m: float, cell_m: float = 0.1, margin_m: fl
 
 def connected(world: World, a: tuple[float, float], b: tuple[float, float], radius_m: float, cell_m: float = 0.1) -> bool:
     """True when a disc of ``radius_m`` can travel from point a to point b (both free)."""
-    raster = free_raster(world, radius_m, cell_m)
     if not (world.disc_free(a[0], a[1], radius_m) and world.disc_free(b[0], b[1], radius_m)):
         return False
+    raster = free_raster(world, radius_m, cell_m)
     steps = raster.steps_from(*a)
     r, c = raster.cell_of(*b)
     inside = 0 <= r < steps.shape[0] and 0 <= c < steps.shape[1]
