@@ -17,6 +17,7 @@ nanobind_add_module(_core NB_STATIC
   cpp/match.cpp
   cpp/astar.cpp
   cpp/field.cpp
+  cpp/heli.cpp
 )
 target_compile_options(_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-O3 -Wall -Wextra>)
 install(TARGETS _core LIBRARY DESTINATION rotornav)

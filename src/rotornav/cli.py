@@ -288,6 +288,158 @@ def plan(
         raise typer.Exit(1)
 
 
+def _heli_settings(config: Optional[Path], stabilizer: Optional[str]):
+    settings = _settings(config, vehicle__stabilizer=stabilizer)
+    from rotornav.vehicle import Helicopter
+
+    return settings, Helicopter(settings.vehicle)
+
+
+def _trim_or_fail(heli, speed: float):
+    from rotornav.vehicle import TrimError, trim
+
+    try:
+        return trim(heli, speed)
+    except (TrimError, ValueError) as error:
+        _fail(str(error))
+
+
+@app.command("trim")
+def trim_cmd(
+    speed: float = typer.Option(0.0, "--speed", help="Forward speed of the level flight, m/s (0: hover)."),
+    as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
+    stabilizer: Optional[str] = typer.Option(None, "--stabilizer", help="off, damping or hold [settings: vehicle.stabilizer]."),
+    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (vehicle.* are the helicopter's parameters)."),
+) -> None:
+    """Trim the helicopter in hover or steady level flight.
+
+    Prints the controls (deg), pitch and roll, flapping, main-rotor thrust, induced
+    velocity (and momentum theory's for the same thrust), rotor torque and power, and the
+    tail-rotor thrust. Pitch > 0 is nose up, roll > 0 right side down; beta1c > 0 tilts
+    the disc forward, beta1s > 0 to the right.
+    """
+    _, heli = _heli_settings(config, stabilizer)
+    summary = _trim_or_fail(heli, speed).summary(heli)
+    if as_json:
+        typer.echo(json.dumps(summary, indent=2))
+        return
+    c = summary["controls_deg"]
+    f = summary["flapping_deg"]
+    typer.echo(f"trim at {speed:g} m/s ({summary['iterations']} Newton iterations, residual {summary['residual']:.1e})")
+    typer.echo(f"controls  theta0 {c['theta0']:.3f}  theta1c {c['theta1c']:.3f}  theta1s {c['theta1s']:.3f}  theta_tr {c['theta_tr']:.3f} deg")
+    typer.echo(f"attitude  pitch {summary['pitch_deg']:.3f}  roll {summary['roll_deg']:.3f} deg")
+    typer.echo(f"flapping  beta0 {f['beta0']:.3f}  beta1c {f['beta1c']:.3f}  beta1s {f['beta1s']:.3f} deg")
+    typer.echo(f"rotor     thrust {summary['thrust_N']:.4f} N (weight {summary['weight_N']:.4f} N), induced velocity "
+               f"{summary['induced_velocity_mps']:.4f} m/s (momentum theory at this thrust {summary['momentum_induced_velocity_mps']:.4f})")
+    typer.echo(f"          torque {summary['rotor_torque_Nm']:.4f} N m, power {summary['rotor_power_W']:.2f} W")
+    typer.echo(f"tail      thrust {summary['tail_thrust_N']:.4f} N, induced velocity {summary['tail_induced_velocity_mps']:.3f} m/s")
+
+
+@app.command()
+def linearize(
+    speed: float = typer.Option(0.0, "--speed", help="Forward speed of the trim point, m/s (0: hover)."),
+    as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
+    stabilizer: Optional[str] = typer.Option(None, "--stabilizer", help="off, damping or hold [settings: vehicle.stabilizer]."),
+    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file."),
+) -> None:
+    """The linear model about a trim point (the paper's eq. 7): A, B, C and the eigenvalues.
+
+    States u, v, w, p, q, r, psi, theta, phi (flight-dynamics frames: body x forward, y
+    right, z down); controls theta0, theta1c, theta1s, theta_tr (rad); outputs the earth
+    velocity and the heading. The flapping is quasi-steady.
+    """
+    from rotornav.config import CONTROL_NAMES
+    from rotornav.vehicle.linearize import LINEAR_STATES, OUTPUTS
+    from rotornav.vehicle.linearize import linearize as linearize_model
+
+    _, heli = _heli_settings(config, stabilizer)
+    model = linearize_model(heli, _trim_or_fail(heli, speed))
+    ev = model.eigenvalues
+    if as_json:
+        typer.echo(json.dumps({
+            "speed_mps": speed, "states": list(LINEAR_STATES), "controls": list(CONTROL_NAMES), "outputs": list(OUTPUTS),
+            "frames": "body x forward, y right, z down; earth x as rotornav's, y = -north, z down; rad, m/s",
+            "A": model.a.tolist(), "B": model.b.tolist(), "C": model.c.tolist(),
+            "s_trim": model.s_trim.tolist(), "u_trim": model.c_trim.tolist(),
+            "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
+        }, indent=2))
+        return
+    import numpy as np
+
+    with np.printoptions(precision=4, suppress=True, linewidth=160):
+        typer.echo(f"linear model about the trim at {speed:g} m/s; states {', '.join(LINEAR_STATES)}")
+        typer.echo(f"A =\n{model.a}\nB (columns {', '.join(CONTROL_NAMES)}) =\n{model.b}\nC =\n{model.c}")
+    typer.echo("eigenvalues (1/s):")
+    for e in ev:
+        extra = f"  (omega {abs(e):.2f} rad/s, zeta {-e.real / abs(e):.2f})" if abs(e.imag) > 1e-9 else ""
+        typer.echo(f"  {e.real:10.4f} {e.imag:+10.4f}j{extra}")
+
+
+@app.command()
+def maneuver(
+    name: str = typer.Argument(..., help="slalom or pirouette."),
+    wind: Optional[float] = typer.Option(None, "--wind", help="Gusts, one sigma per earth axis each command step, m/s (paper: 0.2) [settings: maneuver.wind_sigma_mps].", rich_help_panel="Disturbances"),
+    command_noise: Optional[float] = typer.Option(None, "--command-noise", help="Command noise, one sigma, as a fraction of each command (paper: 0.02) [settings: maneuver.command_noise].", rich_help_panel="Disturbances"),
+    seed: int = typer.Option(0, "--seed", min=0, help="Seed of the disturbances.", rich_help_panel="Disturbances"),
+    model: Optional[str] = typer.Option(None, "--model", help="Model the inverse simulation integrates: linear-aero, linear or nonlinear [settings: control.model].", rich_help_panel="Controller"),
+    out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
+    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (maneuver.slalom.*, maneuver.pirouette.* size the courses).", rich_help_panel="Settings"),
+) -> None:
+    """Fly an ADS-33 manoeuvre: commands by inverse simulation, flown on the nonlinear model.
+
+    Writes maneuver.csv (time; desired and obtained position, velocity and heading;
+    computed and applied commands; attitudes; flapping; wind), metrics.json (tracking
+    errors and the Froude-scaled ADS-33 desired-performance checks) and maneuver.png (as
+    the paper's Fig. 5 and 6). Exit status 1 when the vehicle could not fly it.
+    """
+    import numpy as np
+
+    from rotornav.control import InverseSimulation
+    from rotornav.io.runs import make_run_dir
+    from rotornav.io.tables import write_csv
+    from rotornav.maneuvers import MANEUVERS, fly, metrics, trajectory
+    from rotornav.viz import plot_maneuver
+    from rotornav.vehicle import TrimError
+
+    if name not in MANEUVERS:
+        _fail(f"unknown manoeuvre {name!r}; choose from {', '.join(MANEUVERS)}")
+    settings = _settings(config, maneuver__wind_sigma_mps=wind, maneuver__command_noise=command_noise, control__model=model)
+    try:
+        traj = trajectory(name, settings)
+        controller = InverseSimulation(settings.vehicle, settings.control)
+    except (ValueError, TrimError) as error:
+        _fail(str(error))
+    folder = make_run_dir(out, name)
+    steps = len(traj.t) - 1
+    with typer.progressbar(length=steps, label=f"flying {name}", file=None) as bar:
+        done = [0]
+
+        def advance(k: int, total: int) -> None:
+            bar.update(k - done[0])
+            done[0] = k
+
+        flight = fly(traj, settings, np.random.default_rng(seed), controller, progress=advance)
+    m = metrics(flight, settings)
+    write_csv(folder / "maneuver.csv", flight.table())
+    write_text_atomic(folder / "metrics.json", json.dumps(m, indent=2) + "\n")
+    write_text_atomic(folder / "config.yaml", settings.to_yaml())
+    disturbed = f", gusts {settings.maneuver.wind_sigma_mps} m/s, command noise {settings.maneuver.command_noise:.0%}"
+    plot_maneuver(flight.table(), folder / "maneuver.png",
+                  f"{name}: inverse simulation ({settings.control.model} model) flown on the nonlinear model{disturbed}")
+    typer.echo(f"{name:9s} position error RMS {m['position_rms_m'] * 100:.2f} cm, max {m['position_max_m'] * 100:.2f} cm; "
+               f"heading RMS {m['heading_rms_deg']:.2f} deg, max {m['heading_max_deg']:.2f} deg")
+    for key, check in m["ads33"].items():
+        typer.echo(f"  ADS-33 {key:15s} {check['value']:.4f} (limit {check['limit']:g}): {'met' if check['met'] else 'NOT met'}")
+    typer.echo(f"wrote     {folder}/ (maneuver.csv, metrics.json, maneuver.png, config.yaml)")
+    if flight.stopped or flight.saturation:
+        held = sorted({c for _, c in flight.saturation})
+        first = {c: next(t for t, cc in flight.saturation if cc == c) for c in held}
+        detail = "; ".join(f"{c} at its limit first at t = {t:.1f} s" for c, t in first.items())
+        typer.secho(f"the vehicle cannot fly this {name} as set: " + (flight.stopped or detail)
+                    + (f" ({detail})" if flight.stopped and detail else ""), fg=typer.colors.YELLOW, err=True)
+        raise typer.Exit(1)
+
+
 @app.command()
 def bench(
     json_path: Optional[Path] = typer.Option(None, "--json", help="Also write the figures as JSON to this file."),

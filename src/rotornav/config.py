@@ -16,6 +16,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 WorldKind = Literal["office", "maze", "warehouse", "pillars", "dead-end"]
 WORLD_KINDS: tuple[str, ...] = ("office", "maze", "warehouse", "pillars", "dead-end")
+# The helicopter's controls in the order of every control vector.
+CONTROL_NAMES: tuple[str, ...] = ("theta0", "theta1c", "theta1s", "theta_tr")
 
 
 class ConfigError(ValueError):
@@ -143,17 +145,118 @@ class PlannerSettings(_Settings):
 
 
 class VehicleSettings(_Settings):
-    """Outer dimensions of the vehicle; defaults: Blade SR as in the paper's setup."""
+    """The helicopter: Blade SR class (the paper's four numbers), the rest from the X-Cell
+    model of Gavrilets et al. (2001) Froude-scaled by the rotor radii, 0.276 / 0.775 m
+    (lengths x 0.356, masses x 0.045, inertias x 0.0057, speeds and times x 0.597)."""
 
     main_rotor_diameter_m: float = Field(0.552, gt=0, le=20, description="main rotor diameter, m (Blade SR)")
     tail_rotor_diameter_m: float = Field(0.082, gt=0, le=5, description="tail rotor diameter, m (Blade SR)")
     mass_kg: float = Field(0.340, gt=0, le=10000, description="take-off mass, kg (Blade SR)")
     length_m: float = Field(0.485, gt=0, le=30, description="fuselage length, m (Blade SR)")
+    rotor_speed_rpm: float = Field(2674.0, gt=0, le=100000, description="main rotor speed, rpm (X-Cell 1600 rpm Froude-scaled; a Blade SR spins about 2700)")
+    blades: int = Field(2, ge=2, le=8, description="main rotor blades (Blade SR)")
+    chord_m: float = Field(0.0206, gt=0, le=2, description="main blade chord, m (X-Cell 58 mm scaled)")
+    lift_slope: float = Field(5.5, gt=0, le=7, description="blade lift-curve slope, per rad (X-Cell)")
+    profile_drag: float = Field(0.024, ge=0, le=0.2, description="blade profile drag coefficient (X-Cell)")
+    induced_factor: float = Field(1.15, ge=1, le=2, description="induced power over ideal momentum theory (usual value for a real rotor)")
+    lock_number: float = Field(5.0, gt=0, le=20, description="rho a c R^4 / I_b; 5.3 for a 6 g blade of this size (assumption); flapping time constant 16 / (gamma Omega)")
+    hub_stiffness_nm_rad: float = Field(0.87, ge=0, le=1e5, description="flapping spring of the hub, N m/rad (X-Cell 54 scaled by length^4)")
+    hub_height_m: float = Field(0.084, ge=0, le=5, description="rotor hub above the centre of gravity, m (X-Cell 0.235 m scaled)")
+    inertia_kg_m2: tuple[float, float, float] = Field((0.00103, 0.00195, 0.0016), description="Ixx, Iyy, Izz about the centre of gravity, kg m^2 (X-Cell 0.18, 0.34, 0.28 scaled)")
+    drag_area_m2: tuple[float, float, float] = Field((0.0127, 0.028, 0.019), description="fuselage flat-plate drag areas along x, y, z, m^2 (X-Cell 0.1, 0.22, 0.15 scaled)")
+    tail_gear_ratio: float = Field(4.66, gt=0, le=20, description="tail rotor speed over main rotor speed (X-Cell)")
+    tail_blades: int = Field(2, ge=2, le=8, description="tail rotor blades (Blade SR)")
+    tail_chord_m: float = Field(0.012, gt=0, le=1, description="tail blade chord, m (assumption: usual for a 82 mm tail rotor; X-Cell scaled gives 10 mm)")
+    tail_arm_m: float = Field(0.324, gt=0, le=10, description="tail rotor hub behind the centre of gravity, m (X-Cell 0.91 m scaled; fits the 485 mm length)")
+    tail_height_m: float = Field(0.028, ge=-5, le=5, description="tail rotor hub above the centre of gravity, m (X-Cell 0.08 m scaled)")
+    air_density: float = Field(1.225, gt=0, le=2, description="air density, kg/m^3 (sea level, ISA)")
+    gravity: float = Field(9.80665, gt=0, le=30, description="gravitational acceleration, m/s^2")
+    stabilizer: Literal["off", "damping", "hold"] = Field("hold", description="the attitude stabiliser the paper assumes: off, damping (rate gyros) or hold (rate and attitude feedback on roll and pitch; rate on yaw)")
+    stab_rate_gain: tuple[float, float, float] = Field((0.02, 0.04, 0.08), description="rad of lateral cyclic, longitudinal cyclic and tail collective per rad/s of roll, pitch and yaw rate")
+    stab_attitude_gain: tuple[float, float] = Field((0.15, 0.25), description="rad of lateral and longitudinal cyclic per rad of roll and pitch (hold only); with the 8 deg cyclic limits the stabiliser leaves room for 50 deg of bank")
 
     @property
     def radius_m(self) -> float:
         """Radius of the disc that stands for the vehicle in collision checks: the main rotor's."""
         return self.main_rotor_diameter_m / 2.0
+
+    @property
+    def omega_rad_s(self) -> float:
+        """Main rotor speed, rad/s."""
+        return self.rotor_speed_rpm * math.pi / 30.0
+
+
+class ControlSettings(_Settings):
+    """The inverse simulation and the limiter filter between it and the vehicle."""
+
+    step_s: float = Field(0.1, gt=0, le=2, description="commands are computed and held this long: 10 Hz as in the paper, s")
+    substeps: int = Field(10, ge=1, le=1000, description="integration steps of the model inside one command step")
+    horizon_steps: int = Field(2, ge=1, le=50, description="the inverse simulation solves for controls that, held this many steps, reach the outputs desired then; only the first step is flown. 1 is the paper's one-step inverse, which rings when the attitude lags the velocity")
+    model: Literal["linear-aero", "linear", "nonlinear"] = Field("linear-aero", description="the model the inverse simulation integrates: linear-aero (the linear model's force and moment derivatives with exact rigid-body motion: gravity, Coriolis terms, Euler kinematics), linear (the paper's eq. 7 as it stands) or nonlinear (the full model)")
+    trim_speeds_mps: tuple[float, ...] = Field((0.0, 2.0, 4.0, 6.0), min_length=1, description="forward speeds of the trim points the linear models are taken about; each step uses the one nearest the forward airspeed, m/s")
+    bias_gain: float = Field(0.5, ge=0, le=1, description="linear model only: each step, this share of what the model mispredicted over the last step is added to its rates as a constant bias (turn rates, big bank angles, wind); 0 is the paper's plain linear model")
+    max_iterations: int = Field(8, ge=1, le=100, description="Newton iterations per step")
+    tolerance: float = Field(1e-6, gt=0, le=1, description="Newton ends when every weighted output residual is below this")
+    fd_step_rad: float = Field(1e-4, gt=0, le=0.1, description="finite-difference step on the controls, rad")
+    smoothing: float = Field(0.1, ge=0, le=1e6, description="penalty on the change of each control from one step to the next, per rad^2, against outputs weighted per m/s and per rad; 0 solves exactly")
+    position_time_s: float = Field(0.5, gt=0, le=100, description="a position error is corrected by a velocity of error / this, s")
+    limits_deg: dict[str, tuple[float, float]] = Field(
+        default_factory=lambda: {"theta0": (-5.0, 15.0), "theta1c": (-8.0, 8.0), "theta1s": (-8.0, 8.0), "theta_tr": (-10.0, 30.0)},
+        description="control limits, deg (usual RC helicopter blade-pitch ranges)")
+    rates_deg_s: dict[str, float] = Field(
+        default_factory=lambda: {"theta0": 200.0, "theta1c": 200.0, "theta1s": 200.0, "theta_tr": 400.0},
+        description="control rate limits, deg/s (servos of 0.1 s per 60 deg through the linkage)")
+
+    @model_validator(mode="after")
+    def _check_controls(self) -> ControlSettings:
+        for what in ("limits_deg", "rates_deg_s"):
+            given = getattr(self, what)
+            if set(given) != set(CONTROL_NAMES):
+                raise ValueError(f"{what} needs exactly the controls {', '.join(CONTROL_NAMES)}; got {', '.join(given) or 'none'}")
+        for name, (lo, hi) in self.limits_deg.items():
+            if not lo < hi:
+                raise ValueError(f"limits_deg.{name} = ({lo}, {hi}): the lower limit must be below the upper")
+        for name, rate in self.rates_deg_s.items():
+            if not rate > 0:
+                raise ValueError(f"rates_deg_s.{name} = {rate}: must be > 0")
+        return self
+
+
+class SlalomSettings(_Settings):
+    """ADS-33 slalom (the paper's eq. 9), Froude-scaled from the full-size course."""
+
+    speed_mps: float = Field(5.67, gt=0, le=20, description="forward speed, m/s (ADS-33: 60 kn, x 0.184)")
+    offset_m: float = Field(0.51, gt=0, le=50, description="lateral offset d of the gates from the centreline, m (ADS-33: 50 ft, x 0.0337)")
+    length_m: float = Field(5.14, gt=0, le=500, description="distance L between gates along the centreline, m (ADS-33: 500 ft, x 0.0337)")
+    lead_s: float = Field(1.0, ge=0, le=60, description="straight trim flight before and after the manoeuvre, s")
+    altitude_tolerance_m: float = Field(0.103, gt=0, description="desired performance: altitude within this, m (ADS-33: 10 ft)")
+    speed_tolerance_mps: float = Field(0.1, ge=0, description="desired performance: speed along the course never below speed_mps less this, m/s (ADS-33: at least the reference speed; the band is an assumption)")
+    track_tolerance_m: float = Field(0.103, gt=0, description="lateral error from the desired track at most this, m (assumption: the altitude tolerance; ADS-33 asks for smooth turns through the gates)")
+
+
+class PirouetteSettings(_Settings):
+    """ADS-33 pirouette (the paper's eqs. 10 and 11), Froude-scaled."""
+
+    radius_m: float = Field(1.03, gt=0, le=100, description="circle radius R, m (ADS-33: 100 ft, x 0.0337)")
+    speed_mps: float = Field(1.0, gt=0, le=10, description="lateral speed V round the circle, m/s (the circle and both transitions in 7.5 s, within the scaled 45 s x 0.184 = 8.3 s)")
+    transition_s: float = Field(0.8, gt=0, le=60, description="acceleration and deceleration time t_trans, s")
+    direction: Literal[1, -1] = Field(1, description="gamma: +1 clockwise, -1 counter-clockwise seen from above")
+    lead_s: float = Field(1.0, ge=0, le=60, description="stabilised hover before and after, s")
+    circle_tolerance_m: float = Field(0.103, gt=0, description="desired performance: within this of the circle, m (ADS-33: 10 ft)")
+    altitude_tolerance_m: float = Field(0.031, gt=0, description="desired performance: altitude within this, m (ADS-33: 3 ft)")
+    heading_tolerance_deg: float = Field(10.0, gt=0, description="desired performance: nose within this of the centre, deg (ADS-33: 10 deg)")
+    time_limit_s: float = Field(8.3, gt=0, description="desired performance: circle and stabilised hover within this, s (ADS-33: 45 s, x 0.184)")
+
+
+class ManeuverSettings(_Settings):
+    """The ADS-33 manoeuvres and the disturbances they are flown in."""
+
+    slalom: SlalomSettings = Field(default_factory=SlalomSettings)
+    pirouette: PirouetteSettings = Field(default_factory=PirouetteSettings)
+    wind_sigma_mps: float = Field(0.0, ge=0, le=20, description="wind gusts: a fresh N(0, sigma) on each earth axis every command step, m/s (paper: 0.2)")
+    command_noise: float = Field(0.0, ge=0, le=1, description="command noise, one sigma, as a fraction of each command (paper: 2 %)")
+    command_noise_deg: float = Field(0.0, ge=0, le=10, description="... plus this much, one sigma, on each command, deg (the paper's closed-loop figure: 0.5)")
+    sim_dt_s: float = Field(0.01, gt=0, le=0.1, description="RK4 step of the nonlinear model that flies the commands, s")
 
 
 class WorldSettings(_Settings):
@@ -173,6 +276,8 @@ class Settings(_Settings):
     slam: SlamSettings = Field(default_factory=SlamSettings)
     planner: PlannerSettings = Field(default_factory=PlannerSettings)
     vehicle: VehicleSettings = Field(default_factory=VehicleSettings)
+    control: ControlSettings = Field(default_factory=ControlSettings)
+    maneuver: ManeuverSettings = Field(default_factory=ManeuverSettings)
     world: WorldSettings = Field(default_factory=WorldSettings)
 
     def to_yaml(self, comments: bool = True) -> str:
@@ -180,6 +285,13 @@ class Settings(_Settings):
         if not comments:
             return yaml.safe_dump(self.model_dump(), sort_keys=False)
         return "".join(_yaml_lines(self, 0))
+
+
+class _FlowDumper(yaml.SafeDumper):
+    """Writes repeated values in full: no &anchors and *aliases in a settings file."""
+
+    def ignore_aliases(self, data) -> bool:
+        return True
 
 
 def _yaml_lines(model: BaseModel, depth: int):
@@ -191,7 +303,7 @@ def _yaml_lines(model: BaseModel, depth: int):
             yield f"{pad}{name}:  # {doc}\n"
             yield from _yaml_lines(value, depth + 1)
         else:
-            text = yaml.safe_dump(value, default_flow_style=True).strip()
+            text = yaml.dump(value, Dumper=_FlowDumper, default_flow_style=True, width=10000).strip()
             if text.endswith("\n..."):
                 text = text[: -len("\n...")]
             text = text.removesuffix("...").strip()

@@ -1,7 +1,8 @@
 """Figures (matplotlib, drawn off-screen to PNG files)."""
 
+from rotornav.viz.maneuver_plot import plot_maneuver
 from rotornav.viz.map_plot import draw_grid, plot_map
 from rotornav.viz.plan_plot import plot_exploration, plot_plan
 from rotornav.viz.world_plot import draw_world, plot_world
 
-__all__ = ["draw_grid", "draw_world", "plot_exploration", "plot_map", "plot_plan", "plot_world"]
+__all__ = ["draw_grid", "draw_world", "plot_exploration", "plot_maneuver", "plot_map", "plot_plan", "plot_world"]

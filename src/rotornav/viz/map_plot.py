@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import matplotlib
@@ -11,8 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from rotornav.files import write_bytes_atomic  # noqa: E402
 from rotornav.geometry import Pose2  # noqa: E402
+from rotornav.viz.figure import save_png  # noqa: E402
 
 
 def draw_grid(ax, grid, resolution_m: float | None = None) -> None:
@@ -49,7 +48,4 @@ def plot_map(grid, path: str | Path, trajectories: dict[str, list[Pose2]], title
     ax.set_title(title)
     if trajectories:
         ax.legend(loc="upper right", fontsize=8)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return write_bytes_atomic(path, buf.getvalue())
+    return save_png(fig, path)

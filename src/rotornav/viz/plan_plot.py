@@ -3,7 +3,6 @@ of an exploration (as the paper's Fig. 7a)."""
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import matplotlib
@@ -13,15 +12,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
-from rotornav.files import write_bytes_atomic  # noqa: E402
+from rotornav.viz.figure import save_png  # noqa: E402
 from rotornav.viz.world_plot import draw_world  # noqa: E402
-
-
-def _save(fig, path) -> Path:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return write_bytes_atomic(path, buf.getvalue())
 
 
 def plot_plan(world, waypoints: np.ndarray, trajectory: np.ndarray, path: str | Path, radius_m: float, title: str = "") -> Path:
@@ -35,7 +27,7 @@ def plot_plan(world, waypoints: np.ndarray, trajectory: np.ndarray, path: str | 
         ax.plot(trajectory[:, 0], trajectory[:, 1], "-", color="tab:red", lw=1.5, label="field trajectory")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=4, fontsize=8, frameon=False)
     ax.set_title(title)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def plot_exploration(world, exploration, path: str | Path, radius_m: float) -> Path:
@@ -73,4 +65,4 @@ def plot_exploration(world, exploration, path: str | Path, radius_m: float) -> P
         ax.set_title(f"t = {snap.time_s:.1f} s: {label}", fontsize=10)
     axes[0].legend(loc="upper right", fontsize=7)
     fig.suptitle(f"{world.name}: {exploration.outcome}, {exploration.flown_length_m:.1f} m flown, {exploration.replans} replans")
-    return _save(fig, path)
+    return save_png(fig, path)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import math
 from pathlib import Path
 
@@ -13,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
-from rotornav.files import write_bytes_atomic  # noqa: E402
+from rotornav.viz.figure import save_png  # noqa: E402
 from rotornav.world.world import World  # noqa: E402
 
 
@@ -47,7 +46,4 @@ def plot_world(world: World, path: str | Path, radius_m: float | None = None, ti
     ax.set_title(title or f"{world.name}: {len(world)} wall segments")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=8, frameon=False)
     ax.grid(True, linewidth=0.3, alpha=0.5)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return write_bytes_atomic(path, buf.getvalue())
+    return save_png(fig, path)
