@@ -252,20 +252,28 @@ IsResult inverse_step(const Params& p, const Linear* linear, const State& s, con
     return r;
   };
   std::array<double, 4> r = residual(fly_step(p, linear, s, c, wind, is));
+  // The Jacobian is computed once and kept while the steps keep shrinking (a chord method:
+  // over one step the outputs are nearly linear in the controls); it is computed again when a
+  // step is not at most 0.3 of the one before, or a control met its limit.
+  double J[4][NU];
+  bool recompute = true;
+  double last_move = 1e300;
   for (int it = 0; it < is.max_iterations; ++it) {
     res.iterations = it + 1;
-    // Jacobian of the outputs by forward differences, stepping inwards at a limit.
-    double J[4][NU];
-    for (int j = 0; j < NU; ++j) {
-      Controls cj = c;
-      const double h = (c[j] + is.fd_step > is.c_max[j]) ? -is.fd_step : is.fd_step;
-      cj[j] += h;
-      const auto rj = residual(fly_step(p, linear, s, cj, wind, is));
-      for (int i = 0; i < 4; ++i) J[i][j] = (r[i] - rj[i]) / h;  // d(output)/d(control)
+    if (recompute) {
+      // Finite differences, stepping inwards at a limit.
+      for (int j = 0; j < NU; ++j) {
+        Controls cj = c;
+        const double h = (c[j] + is.fd_step > is.c_max[j]) ? -is.fd_step : is.fd_step;
+        cj[j] += h;
+        const auto rj = residual(fly_step(p, linear, s, cj, wind, is));
+        for (int i = 0; i < 4; ++i) J[i][j] = (r[i] - rj[i]) / h;  // d(output)/d(control)
+      }
     }
     // Weighted Gauss-Newton step: min |W (r - J dc)|^2 + sum wu (c + dc - c_prev)^2, with
     // controls that would leave their limits fixed at them and the rest solved again.
     std::array<bool, NU> fixed{};
+    bool any_clipped = false;
     Controls dc{};
     for (int pass = 0; pass <= NU; ++pass) {
       int idx[NU], n = 0;
@@ -297,6 +305,7 @@ IsResult inverse_step(const Params& p, const Linear* linear, const State& s, con
         if (c[j] + dc[j] > is.c_max[j]) { dc[j] = is.c_max[j] - c[j]; fixed[j] = clipped = true; }
         else if (c[j] + dc[j] < is.c_min[j]) { dc[j] = is.c_min[j] - c[j]; fixed[j] = clipped = true; }
       }
+      any_clipped = any_clipped || clipped;
       if (!clipped) break;
     }
     double move = 0.0;
@@ -304,6 +313,8 @@ IsResult inverse_step(const Params& p, const Linear* linear, const State& s, con
       c[j] += dc[j];
       move = std::max(move, std::fabs(dc[j]));
     }
+    recompute = any_clipped || move > 0.3 * last_move;
+    last_move = move;
     r = residual(fly_step(p, linear, s, c, wind, is));
     double err = 0.0;
     for (int i = 0; i < 4; ++i) err = std::max(err, std::fabs(is.weights_h[i] * r[i]));

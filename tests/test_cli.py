@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 import yaml
 from PIL import Image
 from typer.testing import CliRunner
@@ -79,7 +80,10 @@ def test_bench_writes_json(tmp_path):
     assert r.exit_code == 0, r.output
     result = json.loads(path.read_text())
     assert set(result["figures"]) == {"laser_scan_ms", "virtual_scan_ms", "grid_integrate_ms", "slam_update_ms",
-                                      "astar_replan_ms", "field_step_ms"}
+                                      "astar_replan_ms", "field_step_ms", "is_step_ms", "is_step_linear_ms",
+                                      "is_step_nonlinear_ms", "heli_10s_ms", "heli_rtf"}
+    # The real-time factor is the 10 s simulated over the measured milliseconds.
+    assert result["figures"]["heli_rtf"] == pytest.approx(1e4 / result["details"]["heli_10s_ms"]["median"], rel=1e-3)
     assert all(v > 0 for v in result["figures"].values())
     assert result["details"]["laser_scan_ms"]["runs"] == 3 and result["machine"]["cores"] >= 1
     r = runner.invoke(app, ["bench", "--only", "nope"])
@@ -171,3 +175,61 @@ def test_plan_bad_start_and_goal(tmp_path):
     assert r.exit_code == 2 and "--goal (500.0, 1.0) lies outside the map" in r.output
     r = runner.invoke(app, ["plan", "--world", "office", "--goal", "five", "--out", str(tmp_path / "c")])
     assert r.exit_code == 2 and "--goal must be x,y" in r.output
+
+
+def test_trim_and_linearize_print_json():
+    r = runner.invoke(app, ["trim", "--speed", "2", "--json"])
+    assert r.exit_code == 0, r.output
+    t = json.loads(r.output)
+    for key in ("thrust_N", "induced_velocity_mps", "rotor_power_W", "tail_thrust_N", "mass_kg", "rotor_radius_m",
+                "air_density"):
+        assert isinstance(t[key], float)
+    assert set(t["controls_deg"]) == {"theta0", "theta1c", "theta1s", "theta_tr"}
+    assert t["mass_kg"] == 0.34 and t["rotor_radius_m"] == 0.276 and t["speed_mps"] == 2.0
+    r = runner.invoke(app, ["linearize", "--json"])
+    assert r.exit_code == 0, r.output
+    m = json.loads(r.output)
+    assert np.array(m["A"]).shape == (9, 9) and np.array(m["B"]).shape == (9, 4) and np.array(m["C"]).shape == (4, 9)
+    assert len(m["eigenvalues"]) == 9
+    assert "eigenvalues" in runner.invoke(app, ["linearize", "--speed", "3"]).output
+    assert "thrust" in runner.invoke(app, ["trim"]).output
+
+
+def test_trim_bad_input_is_named():
+    r = runner.invoke(app, ["trim", "--speed", "-2"])
+    assert r.exit_code == 2 and "trim speed must be" in r.output
+    r = runner.invoke(app, ["trim", "--stabilizer", "gyro"])
+    assert r.exit_code == 2 and "vehicle.stabilizer" in r.output
+
+
+def test_maneuver_writes_csv_metrics_and_figure(tmp_path):
+    from rotornav.io.tables import read_csv
+
+    out = tmp_path / "pirouette"
+    r = runner.invoke(app, ["maneuver", "pirouette", "--wind", "0.2", "--command-noise", "0.02", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    table = read_csv(out / "maneuver.csv")
+    for col in ("t", "x_des", "y_des", "z_des", "psi_des", "x", "y", "z", "psi", "theta0", "theta1c", "theta1s",
+                "theta_tr", "theta0_applied", "phi", "theta", "beta0", "beta1c", "beta1s"):
+        assert col in table, col
+    assert np.allclose(np.diff(table["t"]), 0.1)
+    m = json.loads((out / "metrics.json").read_text())
+    for key in ("position_rms_m", "position_max_m", "heading_rms_deg", "heading_max_deg"):
+        assert m[key] >= 0
+    # The metrics are those of the CSV's own columns.
+    err = np.sqrt((table["x"] - table["x_des"]) ** 2 + (table["y"] - table["y_des"]) ** 2 + (table["z"] - table["z_des"]) ** 2)
+    assert m["position_max_m"] == pytest.approx(err.max(), rel=1e-6)
+    assert m["wind_sigma_mps"] == 0.2 and m["command_noise"] == 0.02
+    assert Image.open(out / "maneuver.png").size[0] > 800
+    assert load_settings(out / "config.yaml").maneuver.wind_sigma_mps == 0.2
+
+
+def test_maneuver_beyond_the_vehicle_says_which_control(tmp_path):
+    (tmp_path / "tight.yaml").write_text("maneuver:\n  slalom:\n    offset_m: 1.5\n")
+    out = tmp_path / "tight"
+    r = runner.invoke(app, ["maneuver", "slalom", "--config", str(tmp_path / "tight.yaml"), "--out", str(out)])
+    assert r.exit_code == 1
+    assert "cannot fly this slalom" in r.output and "theta1c at its limit first at t = " in r.output
+    assert (out / "maneuver.csv").exists() and (out / "metrics.json").exists()  # what was computed is kept
+    r = runner.invoke(app, ["maneuver", "loop"])
+    assert r.exit_code == 2 and "unknown manoeuvre 'loop'" in r.output

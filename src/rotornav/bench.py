@@ -15,6 +15,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from rotornav.config import Settings
+from rotornav.control.inverse_simulation import InverseSimulation
 from rotornav.geometry import Pose2
 from rotornav.sensors.laser import LaserRangeFinder
 from rotornav.planning.astar import NoPathError, astar
@@ -108,6 +110,25 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
             continue
         maze60.append(b)
     field = PotentialField()
+    # The helicopter: one inverse-simulation step per model from hover towards a gentle target,
+    # and 10 s of the nonlinear model at the simulator's default step.
+    settings = Settings()
+    controllers = {m: InverseSimulation(settings.vehicle, settings.control.model_copy(update={"model": m}))
+                   for m in ("linear-aero", "linear", "nonlinear")}
+    hover = controllers["linear"].trim
+    targets = [np.array([0.3 * math.cos(a), 0.3 * math.sin(a), 0.1, 0.2 * a]) for a in rng.uniform(-1, 1, 64)]
+
+    def is_step(model: str) -> Callable[[int], object]:
+        ivs = controllers[model]
+
+        def call(i: int) -> object:
+            ivs.reset()  # every call starts from hover: no bias from the previous call
+            return ivs.step(hover.state, hover.controls, targets[i % len(targets)])
+        return call
+
+    heli = controllers["linear"].helicopter
+    sim_dt = settings.maneuver.sim_dt_s
+    sim_controls = np.tile(hover.controls, (round(10.0 / sim_dt), 1))
     cases: dict[str, Callable[[int], object]] = {
         # One 1081-beam scan with noise in the office world.
         "laser_scan_ms": lambda i: laser.scan(world, poses[i % n], rng),
@@ -121,6 +142,13 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
         "astar_replan_ms": lambda i: astar(maze60[i % len(maze60)], (0, 0), (59, 59)),
         # One evaluation of the potential field's forces on the lap's 10 mm grid.
         "field_step_ms": lambda i: field.force(grid, poses[i % n], world.goal),
+        # One 0.1 s inverse-simulation step (Newton, 2-step horizon), the default linear-aero model.
+        "is_step_ms": is_step("linear-aero"),
+        # ... with the paper's plain linear model, and with the nonlinear one.
+        "is_step_linear_ms": is_step("linear"),
+        "is_step_nonlinear_ms": is_step("nonlinear"),
+        # 10 s of hover on the nonlinear model, RK4 at the simulator's default step.
+        "heli_10s_ms": lambda i: heli.simulate(hover.state, sim_controls, sim_dt, 1),
     }
     unknown = sorted(set(only or []) - set(cases))
     if unknown:
@@ -132,10 +160,14 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
         if progress:
             progress(name)
         details[name] = _time_calls(fn, runs)
+    figures = {k: round(v["median"], 5) for k, v in details.items()}
+    if "heli_10s_ms" in details:  # simulated over wall-clock time
+        figures["heli_rtf"] = round(10.0 / (details["heli_10s_ms"]["median"] / 1e3), 1)
     return {
         "machine": machine(),
-        "scene": {"world": world.name, "lap_poses": n, "beams": len(laser.angles), "grid_cell_m": grid.cell_m},
-        "figures": {k: round(v["median"], 5) for k, v in details.items()},
+        "scene": {"world": world.name, "lap_poses": n, "beams": len(laser.angles), "grid_cell_m": grid.cell_m,
+                  "heli_dt_s": sim_dt},
+        "figures": figures,
         "details": details,
     }
 
@@ -145,6 +177,8 @@ def format_table(result: dict) -> str:
     lines = [f"{'figure':<22}{'median':>10}{'p10':>10}{'p90':>10}{'runs':>7}"]
     for name, d in result["details"].items():
         lines.append(f"{name:<22}{d['median']:>10.4f}{d['p10']:>10.4f}{d['p90']:>10.4f}{d['runs']:>7}")
+    if "heli_rtf" in result["figures"]:
+        lines.append(f"{'heli_rtf':<22}{result['figures']['heli_rtf']:>10.0f}  x real time (10 s / heli_10s_ms)")
     m = result["machine"]
     lines.append(f"on {m['cpu']} ({m['cores']} cores), Python {m['python']}, rotornav {m['rotornav']}")
     return "\n".join(lines)

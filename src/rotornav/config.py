@@ -195,7 +195,7 @@ class ControlSettings(_Settings):
     model: Literal["linear-aero", "linear", "nonlinear"] = Field("linear-aero", description="the model the inverse simulation integrates: linear-aero (the linear model's force and moment derivatives with exact rigid-body motion: gravity, Coriolis terms, Euler kinematics), linear (the paper's eq. 7 as it stands) or nonlinear (the full model)")
     trim_speeds_mps: tuple[float, ...] = Field((0.0, 2.0, 4.0, 6.0), min_length=1, description="forward speeds of the trim points the linear models are taken about; each step uses the one nearest the forward airspeed, m/s")
     bias_gain: float = Field(0.5, ge=0, le=1, description="linear model only: each step, this share of what the model mispredicted over the last step is added to its rates as a constant bias (turn rates, big bank angles, wind); 0 is the paper's plain linear model")
-    max_iterations: int = Field(8, ge=1, le=100, description="Newton iterations per step")
+    max_iterations: int = Field(12, ge=1, le=100, description="Newton iterations per step")
     tolerance: float = Field(1e-6, gt=0, le=1, description="Newton ends when every weighted output residual is below this")
     fd_step_rad: float = Field(1e-4, gt=0, le=0.1, description="finite-difference step on the controls, rad")
     smoothing: float = Field(0.1, ge=0, le=1e6, description="penalty on the change of each control from one step to the next, per rad^2, against outputs weighted per m/s and per rad; 0 solves exactly")
