@@ -7,7 +7,16 @@ import pytest
 
 from rotornav import _core
 from rotornav.config import VehicleSettings
-from rotornav.vehicle import Helicopter, TrimError, flip_frame, heading, linearize, position, trim, velocity
+from rotornav.vehicle import (
+    Helicopter,
+    TrimError,
+    flip_frame,
+    heading,
+    linearize,
+    position,
+    trim,
+    velocity,
+)
 from rotornav.vehicle.model import outputs
 
 RHO, G = 1.225, 9.80665

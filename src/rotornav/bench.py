@@ -18,9 +18,9 @@ import numpy as np
 from rotornav.config import Settings
 from rotornav.control.inverse_simulation import InverseSimulation
 from rotornav.geometry import Pose2
-from rotornav.sensors.laser import LaserRangeFinder
 from rotornav.planning.astar import NoPathError, astar
 from rotornav.planning.field import PotentialField
+from rotornav.sensors.laser import LaserRangeFinder
 from rotornav.slam.grid import OccupancyGrid
 from rotornav.slam.slam import Slam
 from rotornav.world.generators import DEFAULT_RADIUS_M, generate

@@ -9,7 +9,13 @@ from typing import Optional
 
 import typer
 
-from rotornav.config import WORLD_KINDS, ConfigError, Settings, load_settings, settings_from_dict
+from rotornav.config import (
+    WORLD_KINDS,
+    ConfigError,
+    Settings,
+    load_settings,
+    settings_from_dict,
+)
 from rotornav.files import write_text_atomic
 
 app = typer.Typer(
@@ -147,7 +153,13 @@ def slam(
     Where the log carries reference poses (CARMEN's corrected logs do), also writes
     reference.tum and evaluation.json (ATE after a rigid alignment, RPE between scans).
     """
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeRemainingColumn,
+    )
 
     from rotornav.evaluation import evaluate
     from rotornav.io.logs import LogFileError, open_log
@@ -398,8 +410,8 @@ def maneuver(
     from rotornav.io.runs import make_run_dir
     from rotornav.io.tables import write_csv
     from rotornav.maneuvers import MANEUVERS, fly, metrics, trajectory
-    from rotornav.viz import plot_maneuver
     from rotornav.vehicle import TrimError
+    from rotornav.viz import plot_maneuver
 
     if name not in MANEUVERS:
         _fail(f"unknown manoeuvre {name!r}; choose from {', '.join(MANEUVERS)}")
@@ -423,7 +435,11 @@ def maneuver(
     write_csv(folder / "maneuver.csv", flight.table())
     write_text_atomic(folder / "metrics.json", json.dumps(m, indent=2) + "\n")
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
-    disturbed = f", gusts {settings.maneuver.wind_sigma_mps} m/s, command noise {settings.maneuver.command_noise:.0%}"
+    ms = settings.maneuver
+    parts = [f"gusts {ms.wind_sigma_mps:g} m/s"] if ms.wind_sigma_mps else []
+    parts += [f"command noise {ms.command_noise:.1%}"] if ms.command_noise else []
+    parts += [f"command noise {ms.command_noise_deg:g} deg"] if ms.command_noise_deg else []
+    disturbed = ", " + ", ".join(parts) if parts else ", no disturbances"
     plot_maneuver(flight.table(), folder / "maneuver.png",
                   f"{name}: inverse simulation ({settings.control.model} model) flown on the nonlinear model{disturbed}")
     typer.echo(f"{name:9s} position error RMS {m['position_rms_m'] * 100:.2f} cm, max {m['position_max_m'] * 100:.2f} cm; "

@@ -27,7 +27,9 @@ def plot_maneuver(table: dict[str, np.ndarray], path: str | Path, title: str = "
     top.plot(table["x_des"], table["y_des"], "k--", lw=1.2, label="desired")
     top.plot(table["x"], table["y"], color="tab:blue", lw=1.6, alpha=0.85, label="obtained")
     top.plot(table["x"][0], table["y"][0], "o", color="tab:green", label="start")
-    top.set_aspect("equal", adjustable="datalim")
+    span_x, span_y = np.ptp(table["x_des"]), np.ptp(table["y_des"])
+    if span_y > 0.2 * span_x:  # a pirouette: true shape; a slalom's small offsets would vanish
+        top.set_aspect("equal", adjustable="datalim")
     top.set_xlabel("x east, m")
     top.set_ylabel("y north, m")
     top.set_title("(a) trajectory")
