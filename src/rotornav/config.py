@@ -268,6 +268,33 @@ class WorldSettings(_Settings):
     map_resolution_m: float = Field(0.05, ge=0.001, le=10, description="pixel size of written map images, m")
 
 
+class MissionSettings(_Settings):
+    """The closed loop: rates, flight regimes, what the simulator disturbs, when to give up."""
+
+    slam_rate_hz: float = Field(10.0, gt=0, le=40, description="SLAM updates per second (the paper: 0.5 to 1); a divisor of the laser rate; 10 Hz keeps the onboard velocity estimate from drifting between matches at about 5 ms a match")
+    planner_rate_hz: float = Field(1.0, gt=0, le=10, description="planning cycles per second (the paper: 0.5 to 1); the plan is also renewed at once when new obstacles block it")
+    max_time_s: float = Field(300.0, gt=0, le=1e5, description="the flight ends as a timeout after this, s")
+    altitude_m: float = Field(1.0, gt=0, le=100, description="flight height above the floor, m")
+    blend_s: float = Field(1.0, gt=0, le=10, description="the smoothing polynomial takes the velocity and heading from the estimate to the plan's over this, s")
+    stop_decel_mps2: float = Field(1.0, gt=0, le=10, description="deceleration of the transition to hover, m/s^2")
+    turn_rate_deg_s: float = Field(90.0, gt=0, le=720, description="yaw rate of a turn in hover, deg/s")
+    hover_speed_mps: float = Field(0.1, gt=0, le=2, description="the vehicle counts as hovering below this speed (estimated), m/s")
+    recover_matches: int = Field(3, ge=1, le=100, description="after a failed match: good matches in a row, in hover, before the flight resumes")
+    lost_after_s: float = Field(10.0, gt=0, le=600, description="outcome lost when SLAM has not matched for this long, s")
+    velocity_gain: float = Field(0.3, gt=0, le=1, description="share of a SLAM position innovation, per step, that corrects the onboard velocity estimate")
+    attitude_noise_deg: float = Field(0.1, ge=0, le=10, description="the stabiliser's attitude sensing, one sigma, deg (assumption: the paper's stabilisation system senses attitude and rates)")
+    rate_noise_deg_s: float = Field(0.5, ge=0, le=100, description="... and its rate sensing, one sigma, deg/s")
+    altitude_noise_m: float = Field(0.01, ge=0, le=1, description="height and climb-rate sensing of the stabiliser's altitude hold, one sigma, m and m/s (assumption: a 2D laser cannot see height)")
+    wind_sigma_mps: float = Field(0.2, ge=0, le=20, description="wind gusts: a fresh N(0, sigma) on each earth axis every command step, m/s (paper: 0.2)")
+    command_noise: float = Field(0.02, ge=0, le=1, description="command noise, one sigma, as a fraction of each command (paper: 2 %)")
+    command_noise_deg: float = Field(0.0, ge=0, le=10, description="... plus this much on each command, deg (the paper's closed-loop figure: 0.5)")
+    gust_burst_start_s: float = Field(-1.0, description="fault: a burst of stronger gusts starts at this time, s; negative: none")
+    gust_burst_s: float = Field(2.0, gt=0, le=600, description="... lasting this long, s")
+    gust_burst_sigma_mps: float = Field(1.0, ge=0, le=20, description="... with this sigma per axis, m/s")
+    blackout_start_s: float = Field(-1.0, description="fault: every laser beam drops out from this time, s; negative: none")
+    blackout_s: float = Field(2.0, gt=0, le=600, description="... for this long, s")
+
+
 class Settings(_Settings):
     """All settings of a run."""
 
@@ -278,6 +305,7 @@ class Settings(_Settings):
     vehicle: VehicleSettings = Field(default_factory=VehicleSettings)
     control: ControlSettings = Field(default_factory=ControlSettings)
     maneuver: ManeuverSettings = Field(default_factory=ManeuverSettings)
+    mission: MissionSettings = Field(default_factory=MissionSettings)
     world: WorldSettings = Field(default_factory=WorldSettings)
 
     def to_yaml(self, comments: bool = True) -> str:

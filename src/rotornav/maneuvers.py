@@ -17,6 +17,7 @@ import numpy as np
 from rotornav.config import CONTROL_NAMES, PirouetteSettings, Settings, SlalomSettings
 from rotornav.control.inverse_simulation import InverseSimulation, tracking_target
 from rotornav.control.limiter import Limiter
+from rotornav.control.reference import smooth_step, smooth_step_integral
 from rotornav.geometry import wrap_angle
 from rotornav.sim.disturbances import Disturbances
 from rotornav.vehicle.model import flip_frame, heading, position, velocity
@@ -38,16 +39,6 @@ class Trajectory:
     start: int          # index of the manoeuvre's first sample (after the lead-in)
     end: int            # index of its last sample (before the lead-out)
     center: tuple[float, float] | None = None  # pirouette only
-
-
-def _smooth_step(xi):
-    """s(xi) = 35 xi^4 - 84 xi^5 + 70 xi^6 - 20 xi^7: 0 to 1 with three vanishing derivatives."""
-    return xi**4 * (35 - 84 * xi + 70 * xi**2 - 20 * xi**3)
-
-
-def _smooth_step_integral(xi):
-    """Integral of s from 0 to xi; 1/2 at xi = 1."""
-    return xi**5 * (7 - 14 * xi + 10 * xi**2 - 2.5 * xi**3)
 
 
 def slalom(s: SlalomSettings, step_s: float) -> Trajectory:
@@ -84,12 +75,12 @@ def pirouette(s: PirouetteSettings, step_s: float) -> Trajectory:
     t = np.arange(0.0, s.lead_s * 2 + duration + 1e-9, step_s)
     tau = np.clip(t - s.lead_s, 0.0, duration)
     decel = duration - tt
-    arc = np.where(tau < tt, V * tt * _smooth_step_integral(np.clip(tau / tt, 0, 1)),
+    arc = np.where(tau < tt, V * tt * smooth_step_integral(np.clip(tau / tt, 0, 1)),
                    V * tt / 2 + V * (np.minimum(tau, decel) - tt))
     late = np.clip((tau - decel) / tt, 0.0, 1.0)
-    arc = np.where(tau > decel, V * tt / 2 + V * (decel - tt) + V * tt * (late - _smooth_step_integral(late)), arc)
-    speed = np.where(tau < tt, V * _smooth_step(np.clip(tau / tt, 0, 1)), V)
-    speed = np.where(tau > decel, V * (1 - _smooth_step(late)), speed)
+    arc = np.where(tau > decel, V * tt / 2 + V * (decel - tt) + V * tt * (late - smooth_step_integral(late)), arc)
+    speed = np.where(tau < tt, V * smooth_step(np.clip(tau / tt, 0, 1)), V)
+    speed = np.where(tau > decel, V * (1 - smooth_step(late)), speed)
     alpha = arc / R
     pos = np.column_stack((R - R * np.cos(alpha), g * R * np.sin(alpha), np.full_like(t, ALTITUDE_M)))
     vel = np.column_stack((speed * np.sin(alpha), g * speed * np.cos(alpha), np.zeros_like(t)))

@@ -39,14 +39,26 @@ def flip_frame(vector) -> np.ndarray:
 
 def outputs(s9: np.ndarray) -> np.ndarray:
     """h = (xdot_e, ydot_e, zdot_e, psi): earth velocity and heading (model frames)."""
-    u, v, w, psi, th, ph = s9[0], s9[1], s9[2], s9[6], s9[7], s9[8]
+    return np.concatenate((body_to_earth(s9) @ np.asarray(s9[:3], float), [s9[6]]))
+
+
+def body_to_earth(s9) -> np.ndarray:
+    """The rotation from the body frame to the earth frame (model frames) of a state."""
+    psi, th, ph = s9[6], s9[7], s9[8]
     cps, sps, cth, sth, cph, sph = np.cos(psi), np.sin(psi), np.cos(th), np.sin(th), np.cos(ph), np.sin(ph)
-    rot = np.array([
+    return np.array([
         [cth * cps, sph * sth * cps - cph * sps, cph * sth * cps + sph * sps],
         [cth * sps, sph * sth * sps + cph * cps, cph * sth * sps - sph * cps],
         [-sth, sph * cth, cph * cth],
     ])
-    return np.concatenate((rot @ np.array([u, v, w]), [psi]))
+
+
+def with_velocity(state, velocity_enu) -> np.ndarray:
+    """``state`` with its body velocities set so that its ground velocity is ``velocity_enu``
+    (rotornav frame, m/s)."""
+    s = np.array(state, dtype=float)
+    s[0:3] = body_to_earth(s).T @ flip_frame(velocity_enu)
+    return s
 
 
 def position(state) -> np.ndarray:
