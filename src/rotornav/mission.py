@@ -149,7 +149,7 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
     ivs.reset()
     est = OnboardEstimate(ivs.helicopter, sim.state, cs.substeps, m.velocity_gain)  # the start is known
     slam = Slam(settings.slam, settings.grid)
-    planner = PathPlanner(settings.planner, radius)
+    planner = PathPlanner(settings.planner, radius + m.safety_margin_m)
     try:
         optimal = optimal_length(world, (start.x, start.y), goal, radius)
     except NoPathError:
@@ -165,7 +165,7 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
     reference = ref_.hover(0.0, dt, (start.x, start.y), start.psi, m.altitude_m, duration_s=0.0)
     pending_turn: float | None = None
     recovering, matches_in_row, last_match_t = False, 0, 0.0
-    replan_now, next_plan_t, hovers = True, 0.0, 0
+    replan_now, next_plan_t, last_plan_t, hovers = True, 0.0, 0.0, 0
     outcome, reason = "timeout", f"not at the goal after {m.max_time_s:g} s"
     rows: list[tuple] = []
     snapshots: list[Snapshot] = []
@@ -198,7 +198,7 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
         settled = reference.regime == "hover" and not recovering and t >= reference.end_s
         if not recovering and (replan_now or due or settled):
             plan = planner.step(slam.grid, pose, goal, speed)
-            replan_now, next_plan_t = False, t + 1.0 / m.planner_rate_hz
+            replan_now, next_plan_t, last_plan_t = False, t + 1.0 / m.planner_rate_hz, t
             if not snapshots or plan.status != "flying" or t - snapshots[-1].time_s >= 5.0:
                 snapshots.append(_snapshot(t, slam.grid, plan, true_track, est_track))
             if plan.status in ("reached", "unreachable"):
@@ -213,8 +213,17 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
                 else:
                     reference = ref_.turn(t, dt, here, pose.psi, plan.turn_to, math.radians(m.turn_rate_deg_s), m.altitude_m)
             else:
-                reference = ref_.follow_path(t, dt, plan.field.states, settings.planner.dt_s, here, est.velocity,
-                                             pose.psi, m.blend_s, m.altitude_m)
+                path = plan.field.states
+                end = path[-1]
+                gap = math.hypot(plan.waypoint[0] - end[0], plan.waypoint[1] - end[1])
+                if gap > 0.01:  # the particle stops short of its goal; the vehicle flies on to it
+                    n = int(math.ceil(gap / (0.5 * settings.planner.max_speed_mps * settings.planner.dt_s)))
+                    f = np.linspace(0.0, 1.0, n + 1)[1:, None]
+                    tail = np.column_stack((end[:2] + f * (np.array(plan.waypoint) - end[:2]), np.full((n, 1), end[2]),
+                                            np.full((n, 1), 0.5 * settings.planner.max_speed_mps)))
+                    path = np.vstack((path, tail))
+                reference = ref_.follow_path(t, dt, path, settings.planner.dt_s, here, est.velocity,
+                                             pose.psi, m.blend_s, m.altitude_m, m.stop_decel_mps2)
         timers["planning"] += time.perf_counter() - t_plan
 
         # (II) The inverse simulation: controls that fly the reference from the estimate.
@@ -274,9 +283,9 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
                 outcome, reason = "lost", f"SLAM has not matched a scan for {m.lost_after_s:g} s (since t = {last_match_t:.1f} s)"
                 break
             # The way ahead checked against the obstacles the scan added.
-            if reference.regime in ("flight", "resume") and not recovering:
+            if reference.regime in ("flight", "resume") and not recovering and not plan.crawl and t + dt >= last_plan_t + 0.5:
                 ahead_xy = reference.remaining_xy(t + dt)
-                if len(ahead_xy) > 1 and not path_clear(slam.grid, ahead_xy, radius - settings.planner.map_noise_m):
+                if len(ahead_xy) > 1 and not path_clear(slam.grid, ahead_xy, radius + m.safety_margin_m - settings.planner.map_noise_m):
                     replan_now = True
         rows.append(_row(t + dt, sim, est, command, done, reference.regime, matched, world, radius))
         true_track.append((truth.x, truth.y))

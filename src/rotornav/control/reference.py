@@ -8,6 +8,7 @@ Frames: rotornav's earth frame (x east, y north, z up); m, m/s, rad.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -68,25 +69,41 @@ def _integrate(start: np.ndarray, velocity: np.ndarray, step_s: float) -> np.nda
 
 
 def follow_path(t0: float, step_s: float, path: np.ndarray, path_dt_s: float, position, velocity,
-                heading: float, blend_s: float, altitude_m: float) -> Reference:
+                heading: float, blend_s: float, altitude_m: float, stop_decel_mps2: float = 2.5) -> Reference:
     """Regime 1 (and 5, resuming): along the planner's trajectory ``path`` (rows x, y, psi,
-    speed every ``path_dt_s``). The smoothing polynomial s takes the velocity and heading
-    from the estimate's to the path's over ``blend_s``: (1 - s) estimate + s path; the
-    positions follow from the blended velocities, starting at the estimate."""
+    speed every ``path_dt_s``, its first row at the estimate). The reference keeps the path's
+    geometry, which the planner checked clear; the smoothing polynomial s takes the speed
+    along it and the heading from the estimate's to the path's over ``blend_s``:
+    (1 - s) estimate + s path. The speed is capped at sqrt(2 a d), d the path still ahead,
+    so that the vehicle can always stop at its end, where the plan may turn sharply."""
+    seg = np.hypot(*np.diff(path[:, :2], axis=0).T)
+    arc = np.concatenate(([0.0], np.cumsum(seg)))
+    total = float(arc[-1])
     times = np.arange(len(path)) * path_dt_s
-    t = np.arange(0.0, times[-1] + 1e-9, step_s)
-    xy = np.column_stack((np.interp(t, times, path[:, 0]), np.interp(t, times, path[:, 1])))
-    psi = np.interp(t, times, np.unwrap(path[:, 2]))
+    plan_speed = np.gradient(arc, path_dt_s) if len(arc) > 1 else np.zeros(1)
+    duration = times[-1] + 4.0 * blend_s  # room to finish a path flown slower than planned
+    t = np.arange(0.0, duration + 1e-9, step_s)
+    fade = 1.0 - smooth_step(t / blend_s)
+    speed0 = float(np.hypot(velocity[0], velocity[1]))
+    s_path = np.interp(t, times, plan_speed)
+    along = np.zeros(len(t))
+    for k in range(1, len(t)):  # distance along the path, with the speed blended and capped
+        want = fade[k] * speed0 + (1.0 - fade[k]) * s_path[k]
+        cap = math.sqrt(2.0 * stop_decel_mps2 * max(0.0, total - along[k - 1]))
+        along[k] = min(total, along[k - 1] + min(want, cap) * step_s)
+    xy = np.column_stack((np.interp(along, arc, path[:, 0]), np.interp(along, arc, path[:, 1])))
+    psi_path = np.interp(along, arc, np.unwrap(path[:, 2]))
+    psi = psi_path + fade * wrap_angle(heading - psi_path)
+    pos = np.column_stack((xy, np.full(len(t), altitude_m)))
     vel = np.zeros((len(t), 3))
     if len(t) > 1:
         vel[:, :2] = np.gradient(xy, step_s, axis=0)
-    fade = 1.0 - smooth_step(t / blend_s)
-    estimated = np.array([velocity[0], velocity[1], 0.0])
-    vel = fade[:, None] * estimated + (1.0 - fade[:, None]) * vel  # from the estimate to the plan's
-    psi = psi + fade * wrap_angle(heading - psi)
-    start = np.array([position[0], position[1], altitude_m])
-    pos = _integrate(start, vel, step_s)
-    return Reference("flight" if np.hypot(*velocity[:2]) > 0.1 else "resume", t0, step_s, pos, vel, psi)
+    # Past the path's end the reference would hold still: keep only what moves, plus the stop.
+    last = int(np.searchsorted(along, total - 1e-9)) + 1
+    pos, vel, psi = pos[: last + 1], vel[: last + 1], psi[: last + 1]
+    vel[-1] = 0.0
+    regime = "flight" if speed0 > 0.1 else "resume"
+    return Reference(regime, t0, step_s, pos, vel, psi)
 
 
 def stop(t0: float, step_s: float, position, velocity, heading: float, decel_mps2: float, altitude_m: float) -> Reference:
