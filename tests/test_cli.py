@@ -233,3 +233,49 @@ def test_maneuver_beyond_the_vehicle_says_which_control(tmp_path):
     assert (out / "maneuver.csv").exists() and (out / "metrics.json").exists()  # what was computed is kept
     r = runner.invoke(app, ["maneuver", "loop"])
     assert r.exit_code == 2 and "unknown manoeuvre 'loop'" in r.output
+
+
+def test_fly_writes_every_output_and_repeats_itself(tmp_path):
+    from rotornav.io.tum import read_tum
+    from rotornav.mission import TIMING_FIELDS
+
+    runs = []
+    for name in ("a", "b"):
+        out = tmp_path / name
+        r = runner.invoke(app, ["fly", "--world", "dead-end", "--world-seed", "1", "--seed", "3", "--out", str(out)])
+        assert r.exit_code == 0, r.output
+        assert "outcome   reached" in r.output and "x real time" in r.output
+        runs.append(out)
+    a, b = runs
+    s = json.loads((a / "summary.json").read_text())
+    for key in ("outcome", "reason", "flight_time_s", "flown_length_m", "optimal_length_m", "slam_position_rms_m",
+                "slam_position_max_m", "slam_heading_rms_deg", "replans", "hovers", "time_share", "wall_time_s",
+                "real_time_factor"):
+        assert key in s, key
+    # The same seed: the same telemetry byte for byte, the same summary but for its timing.
+    assert (a / "telemetry.csv").read_bytes() == (b / "telemetry.csv").read_bytes()
+    t = json.loads((b / "summary.json").read_text())
+    for key in TIMING_FIELDS:
+        s.pop(key), t.pop(key)
+    assert s == t
+    # The files parse: TUM trajectories, map_server maps, the telemetry's header.
+    stamps, poses = read_tum(a / "true.tum")
+    assert len(poses) > 100 and np.allclose(np.diff(stamps), 0.1)
+    stamps_e, _ = read_tum(a / "estimated.tum")
+    assert len(stamps_e) == s["slam_updates"] + 1
+    assert read_map(a / "map.yaml").occupied.any() and read_map(a / "world.yaml").occupied.any()
+    header = (a / "telemetry.csv").read_text().splitlines()[0].split(",")
+    assert {"t", "x", "y", "psi", "x_est", "theta_tr", "theta_tr_applied", "regime", "wind_x"} <= set(header)
+    for figure in ("flight.png", "commands.png", "errors.png"):
+        assert Image.open(a / figure).size[0] > 500
+    assert load_settings(a / "config.yaml") == load_settings()
+
+
+def test_fly_refuses_endpoints_in_walls_before_flying(tmp_path):
+    r = runner.invoke(app, ["fly", "--world", "office", "--start", "0,0,0", "--out", str(tmp_path / "x")])
+    assert r.exit_code == 2 and "--start (0.0, 0.0) is inside an obstacle" in r.output
+    r = runner.invoke(app, ["fly", "--goal", "500,3", "--out", str(tmp_path / "y")])
+    assert r.exit_code == 2 and "--goal (500.0, 3.0) lies outside the map" in r.output
+    r = runner.invoke(app, ["fly", "--start", "2,2,north"])
+    assert r.exit_code == 2 and "x,y,psi_deg" in r.output
+    assert not (tmp_path / "x").exists()

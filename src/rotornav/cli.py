@@ -219,6 +219,34 @@ def slam(
                + (", reference.tum, evaluation.json" if result.references is not None else "") + ", config.yaml)")
 
 
+def _endpoints(w, start: Optional[str], goal: Optional[str], radius: float, with_heading: bool):
+    """Start pose and goal from --start (x,y or, ``with_heading``, x,y,psi_deg) and --goal
+    (x,y), the world's defaults where not given; refused when off the map or in a wall. A
+    start without a heading faces the goal."""
+    from rotornav.geometry import Pose2
+
+    g = _point(goal, "--goal") or w.goal
+    psi_deg = None
+    if start is not None and with_heading and len(start.split(",")) == 3:
+        *xy, psi_text = start.split(",")
+        start = ",".join(xy)
+        try:
+            psi_deg = float(psi_text)
+        except ValueError:
+            _fail(f"--start expects x,y or x,y,psi_deg in m and deg, got {psi_text!r} for the heading")
+    s_xy = _point(start, "--start")
+    for name, (x, y) in (("--start", s_xy or (w.start.x, w.start.y)), ("--goal", g)):
+        xmin, ymin, xmax, ymax = w.bounds
+        if not (xmin <= x <= xmax and ymin <= y <= ymax):
+            _fail(f"{name} ({x}, {y}) lies outside the map [{xmin:.2f}, {xmax:.2f}] x [{ymin:.2f}, {ymax:.2f}]")
+        if not w.disc_free(x, y, radius):
+            _fail(f"{name} ({x}, {y}) is inside an obstacle for the vehicle's disc of radius {radius} m")
+    if s_xy is None:
+        return w.start, g
+    psi = math.radians(psi_deg) if psi_deg is not None else math.atan2(g[1] - s_xy[1], g[0] - s_xy[0])
+    return Pose2(s_xy[0], s_xy[1], psi), g
+
+
 def _point(text: Optional[str], name: str) -> Optional[tuple[float, float]]:
     if text is None:
         return None
@@ -262,18 +290,7 @@ def plan(
     except UserError as error:
         _fail(str(error))
     radius = settings.vehicle.radius_m
-    g = _point(goal, "--goal") or w.goal
-    s_xy = _point(start, "--start")
-    for name, (x, y) in (("--start", s_xy or (w.start.x, w.start.y)), ("--goal", g)):
-        xmin, ymin, xmax, ymax = w.bounds
-        if not (xmin <= x <= xmax and ymin <= y <= ymax):
-            _fail(f"{name} ({x}, {y}) lies outside the map [{xmin:.2f}, {xmax:.2f}] x [{ymin:.2f}, {ymax:.2f}]")
-        if not w.disc_free(x, y, radius):
-            _fail(f"{name} ({x}, {y}) is inside an obstacle for the vehicle's disc of radius {radius} m")
-    if s_xy is None:
-        start_pose = w.start
-    else:
-        start_pose = Pose2(s_xy[0], s_xy[1], math.atan2(g[1] - s_xy[1], g[0] - s_xy[0]))
+    start_pose, g = _endpoints(w, start, goal, radius, with_heading=False)
     folder = make_run_dir(out, f"plan_{w.name}")
     result = explore(w, start_pose, g, settings, np.random.default_rng(seed), known_map=not explore_)
     summary = {"world": w.name, "mode": "explore" if explore_ else "known map",
@@ -453,6 +470,88 @@ def maneuver(
         detail = "; ".join(f"{c} at its limit first at t = {t:.1f} s" for c, t in first.items())
         typer.secho(f"the vehicle cannot fly this {name} as set: " + (flight.stopped or detail)
                     + (f" ({detail})" if flight.stopped and detail else ""), fg=typer.colors.YELLOW, err=True)
+        raise typer.Exit(1)
+
+
+@app.command()
+def fly(
+    world_spec: str = typer.Option("office", "--world", help=f"A generator ({', '.join(WORLD_KINDS)}) or a map file [default: the office, seed 0].", rich_help_panel="World"),
+    world_seed: int = typer.Option(0, "--world-seed", min=0, help="Seed of the generator.", rich_help_panel="World"),
+    cell_m: Optional[float] = typer.Option(None, "--cell-m", help="Cell size of a Moving AI map, m [settings: world.movingai_cell_m].", rich_help_panel="World"),
+    start: Optional[str] = typer.Option(None, "--start", help="Start x,y or x,y,psi_deg (m, deg) [the world's default; without a heading it faces the goal].", rich_help_panel="World"),
+    goal: Optional[str] = typer.Option(None, "--goal", help="Goal x,y in m [the world's default].", rich_help_panel="World"),
+    seed: int = typer.Option(0, "--seed", min=0, help="Seed of every random draw of the flight (laser noise, gusts, command noise).", rich_help_panel="Flight"),
+    animate: bool = typer.Option(False, "--animate", help="Also write flight.gif.", rich_help_panel="Output"),
+    out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
+    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (mission.* for rates, regimes and disturbances).", rich_help_panel="Settings"),
+) -> None:
+    """Fly the helicopter to the goal through a building it does not know: the whole system.
+
+    SLAM on the laser alone, A* and the potential field, inverse simulation at 10 Hz, the
+    disturbed nonlinear helicopter. Writes summary.json, true.tum, estimated.tum,
+    telemetry.csv, the SLAM map (map.yaml, map.pgm), the true world (world.yaml,
+    world.pgm), config.yaml and the figures flight.png, commands.png, errors.png (and
+    flight.gif with --animate). Exit status 1 unless the goal is reached or proved
+    unreachable.
+    """
+    import sys
+
+    import numpy as np
+
+    from rotornav.geometry import Pose2
+    from rotornav.io.runs import make_run_dir
+    from rotornav.io.tables import write_csv
+    from rotornav.io.tum import write_tum
+    from rotornav.mission import fly_mission
+    from rotornav.viz import animate_flight, plot_commands, plot_errors, plot_flight
+    from rotornav.world import write_world_map
+
+    settings = _settings(config, world__movingai_cell_m=cell_m)
+    try:
+        w = resolve_world(world_spec, world_seed, settings)
+    except UserError as error:
+        _fail(str(error))
+    start_pose, g = _endpoints(w, start, goal, settings.vehicle.radius_m, with_heading=True)
+    folder = make_run_dir(out, f"fly_{w.name}")
+
+    def progress(t: float, regime: str) -> None:
+        sys.stderr.write(f"\rflying {w.name}: t = {t:6.1f} s, {regime:9s}")
+        sys.stderr.flush()
+
+    try:
+        result = fly_mission(w, start_pose, g, settings, seed, progress=progress)
+    except ValueError as error:
+        _fail(str(error))
+    sys.stderr.write("\n")
+    summary = result.summary()
+    T = result.telemetry
+    write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+    write_tum(folder / "true.tum", T["t"], [Pose2(x, y, p) for x, y, p in zip(T["x"], T["y"], T["psi"])])
+    write_tum(folder / "estimated.tum", result.slam_t, [Pose2(*p) for p in result.slam_estimated])
+    write_csv(folder / "telemetry.csv", T)
+    result.grid.write_map(folder / "map.yaml")
+    write_world_map(w, folder / "world.yaml", settings.world.map_resolution_m)
+    write_text_atomic(folder / "config.yaml", settings.to_yaml())
+    radius = settings.vehicle.radius_m
+    plot_flight(w, result, folder / "flight.png", radius)
+    plot_commands(T, folder / "commands.png")
+    plot_errors(result, folder / "errors.png")
+    written = ["summary.json", "true.tum", "estimated.tum", "telemetry.csv", "map.yaml", "map.pgm", "world.yaml",
+               "world.pgm", "config.yaml", "flight.png", "commands.png", "errors.png"]
+    if animate:
+        animate_flight(w, result, folder / "flight.gif", radius)
+        written.append("flight.gif")
+    s = summary
+    share = ", ".join(f"{k} {100 * v:.0f} %" for k, v in s["time_share"].items())
+    typer.echo(f"outcome   {s['outcome']}: {s['reason']}")
+    typer.echo(f"flight    {s['flight_time_s']:.1f} s, {s['flown_length_m']:.2f} m flown, {s['optimal_length_m']:.2f} m optimal "
+               f"(ratio {s['length_ratio']:.3f}), {s['replans']} replans, {s['hovers']} hovers")
+    typer.echo(f"SLAM      position error RMS {100 * s['slam_position_rms_m']:.2f} cm (max {100 * s['slam_position_max_m']:.2f}), "
+               f"heading RMS {s['slam_heading_rms_deg']:.3f} deg (max {s['slam_heading_max_deg']:.3f}); "
+               f"{s['slam_failed']} of {s['slam_updates']} scans not matched")
+    typer.echo(f"time      {s['wall_time_s']:.1f} s wall, {s['real_time_factor']:.1f} x real time; {share}")
+    typer.echo(f"wrote     {folder}/ ({', '.join(written)})")
+    if s["outcome"] not in ("reached", "unreachable"):
         raise typer.Exit(1)
 
 

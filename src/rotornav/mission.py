@@ -68,6 +68,7 @@ class MissionResult:
     slam_true: np.ndarray        # rows x, y, psi: the truth then
     slam_matched: np.ndarray
     replans: int
+    replans_blocked: int         # of them, those forced by new obstacles across the path
     hovers: int
     time_s: dict[str, float]     # wall time per module: slam, planning, control, sim
     wall_time_s: float
@@ -105,7 +106,7 @@ class MissionResult:
             "slam_heading_rms_deg": rms(head), "slam_heading_max_deg": float(head.max()) if len(head) else math.nan,
             "slam_position_rms_first_quarter_m": rms(pos[:quarter]), "slam_position_rms_last_quarter_m": rms(pos[-quarter:]),
             "slam_updates": int(len(self.slam_matched) - 1), "slam_failed": int((~self.slam_matched[1:]).sum()),
-            "replans": self.replans, "hovers": self.hovers, "explored_m2": self.explored_m2,
+            "replans": self.replans, "replans_blocked": self.replans_blocked, "hovers": self.hovers, "explored_m2": self.explored_m2,
             "min_wall_clearance_m": float(np.min(self.telemetry["clearance_m"])) if len(self.telemetry["t"]) else math.nan,
             "time_share": {k: (v / total if total > 0 else 0.0) for k, v in self.time_s.items()},
             "time_s": dict(self.time_s),
@@ -298,7 +299,7 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
         snapshots.append(_snapshot(rows[-1][0] if rows else 0.0, slam.grid, plan, true_track, est_track))
     telemetry = _columns(rows)
     return MissionResult(outcome, reason, world.name, start, goal, telemetry, np.array(slam_t), np.array(slam_est),
-                         np.array(slam_true), np.array(slam_ok, dtype=bool), planner.replans, hovers, timers,
+                         np.array(slam_true), np.array(slam_ok, dtype=bool), planner.replans, planner.blocked_replans, hovers, timers,
                          time.perf_counter() - wall0, optimal, slam.grid, _explored_m2(slam.grid), snapshots)
 
 

@@ -57,6 +57,7 @@ class PathPlanner:
         self.radius_m = radius_m
         self.field = PotentialField(self.settings)
         self.replans = 0
+        self.blocked_replans = 0  # of them, those forced by a new obstacle across the path
         self._path: np.ndarray | None = None  # current A* path, cell centres (m)
 
     def coarse_grid(self, grid: OccupancyGrid, pose: Pose2, goal, margin_m: float | None = None,
@@ -150,6 +151,7 @@ class PathPlanner:
                 return Plan("unreachable", "the known map leaves no way to the goal for the vehicle's disc", empty,
                             None, None, True, coarse=coarse)
             self.replans += 1
+            self.blocked_replans += blocked_before
             replanned = True
         else:
             self._advance(pose)

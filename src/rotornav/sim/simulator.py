@@ -83,7 +83,8 @@ class Simulator:
         scan = self.laser.scan(self.world, self.pose, self.rng, stamp=self.t)
         m = self.settings.mission
         if m.blackout_start_s >= 0 and m.blackout_start_s <= self.t < m.blackout_start_s + m.blackout_s:
-            scan.ranges[:] = np.nan
+            return LaserScan(np.full(len(scan.ranges), np.nan), scan.angle_min, scan.angle_increment,
+                             scan.range_min, scan.range_max, scan.stamp)
         return scan
 
     def inertial(self) -> dict[str, float]:

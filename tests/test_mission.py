@@ -1,0 +1,116 @@
+"""The mission end to end: small worlds flown by the whole system, against the simulator's truth."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rotornav.config import Settings
+from rotornav.geometry import Pose2
+from rotornav.mission import OUTCOMES, TIMING_FIELDS, fly_mission
+from rotornav.world import World, generate
+
+
+def _box(x0, y0, x1, y1):
+    return [(x0, y0, x1, y0), (x1, y0, x1, y1), (x1, y1, x0, y1), (x0, y1, x0, y0)]
+
+
+def two_rooms() -> World:
+    """Two 4 x 4 m rooms joined by a 1.2 m door; start in one, goal in the other (about 6 m)."""
+    walls = _box(0, 0, 8, 4) + [(4, 0, 4, 1.4), (4, 2.6, 4, 4)]
+    return World(np.array(walls, dtype=float), Pose2(1.0, 1.0, 0.0), (7.0, 3.0), "two-rooms")
+
+
+@pytest.fixture(scope="module")
+def flight():
+    return fly_mission(two_rooms(), Pose2(1.0, 1.0, 0.0), (7.0, 3.0), Settings(), seed=0)
+
+
+def test_small_world_is_reached_without_collision(flight):
+    s = flight.summary()
+    assert s["outcome"] == "reached", s["reason"]
+    assert s["min_wall_clearance_m"] > 0.0  # the rotor disc never touched a wall
+    # SLAM against the simulator's truth, the issue's targets: RMS 2 cm, max 10 cm, 0.5 deg.
+    assert s["slam_position_rms_m"] <= 0.02 and s["slam_position_max_m"] <= 0.10, s
+    assert s["slam_heading_rms_deg"] <= 0.5
+    # Through the door and no great detour: at most 1.3 x the optimal length for the disc.
+    assert s["length_ratio"] <= 1.3
+    assert set(s["time_share"]) == {"slam", "planning", "control", "sim"}
+    assert sum(s["time_share"].values()) == pytest.approx(1.0)
+    # The telemetry ends at the goal (within the planner's tolerance of 0.3 m).
+    T = flight.telemetry
+    assert math.hypot(T["x"][-1] - 7.0, T["y"][-1] - 3.0) <= 0.35
+    assert np.allclose(np.diff(T["t"]), 0.1)
+
+
+def test_same_seed_same_flight(flight):
+    again = fly_mission(two_rooms(), Pose2(1.0, 1.0, 0.0), (7.0, 3.0), Settings(), seed=0)
+    for name, values in flight.telemetry.items():
+        assert np.array_equal(values, again.telemetry[name]), name
+    a, b = flight.summary(), again.summary()
+    for key in TIMING_FIELDS:
+        a.pop(key), b.pop(key)
+    assert a == b
+    other = fly_mission(two_rooms(), Pose2(1.0, 1.0, 0.0), (7.0, 3.0), Settings(), seed=1)
+    assert not np.array_equal(other.telemetry["x"], flight.telemetry["x"])
+
+
+def test_dead_end_forces_a_replan():
+    # The U-shaped trap between start and goal: walls seen on the way cross the first A* path
+    # (planned with the unknown cells free) and force new ones; the goal is still reached.
+    world = generate("dead-end", 0)
+    r = fly_mission(world, world.start, world.goal, Settings(), seed=0)
+    s = r.summary()
+    assert s["outcome"] == "reached", s["reason"]
+    assert s["replans_blocked"] >= 1 and s["replans"] >= 2
+    assert s["min_wall_clearance_m"] > 0.0
+
+
+def test_slam_failure_makes_it_hover_and_recover():
+    # Every beam drops out for 1.5 s mid-flight: no match, slow to hover, rescan, resume.
+    settings = Settings()
+    settings.mission.blackout_start_s, settings.mission.blackout_s = 3.0, 1.5
+    r = fly_mission(two_rooms(), Pose2(1.0, 1.0, 0.0), (7.0, 3.0), settings, seed=0)
+    T = r.telemetry
+    assert r.outcome == "reached", r.reason
+    lost = (T["t"] > 3.05) & (T["t"] < 4.45)
+    assert np.all(T["slam_matched"][lost] == 0)  # nothing matches in the blackout
+    regimes = list(T["regime"][(T["t"] > 3.0) & (T["t"] < 7.0)])
+    assert "to-hover" in regimes and "hover" in regimes
+    assert regimes.index("hover") > regimes.index("to-hover")
+    after = T["regime"][T["t"] > 4.5 + 0.1 * settings.mission.recover_matches + 0.5]
+    assert {"flight", "resume"} & set(after)  # it flew on
+    assert r.hovers >= 1
+
+
+def test_slam_that_never_recovers_is_lost():
+    settings = Settings()
+    settings.mission.blackout_start_s, settings.mission.blackout_s, settings.mission.lost_after_s = 2.0, 30.0, 3.0
+    r = fly_mission(two_rooms(), Pose2(1.0, 1.0, 0.0), (7.0, 3.0), settings, seed=0)
+    assert r.outcome == "lost" and "has not matched a scan for 3 s" in r.reason
+    assert r.flight_time_s == pytest.approx(5.0, abs=0.3)
+
+
+def test_unreachable_goal_says_how_much_was_seen():
+    # The goal's room has no door.
+    walls = _box(0, 0, 8, 4) + [(4, 0, 4, 4)]
+    world = World(np.array(walls, dtype=float), Pose2(1.0, 1.0, 0.0), (7.0, 3.0), "closed")
+    r = fly_mission(world, world.start, world.goal, Settings(), seed=0)
+    assert r.outcome == "unreachable" and "m^2 of the building seen" in r.reason
+
+
+def test_a_gust_burst_ends_with_a_stated_outcome():
+    settings = Settings()
+    settings.mission.gust_burst_start_s, settings.mission.gust_burst_s, settings.mission.gust_burst_sigma_mps = 2.0, 2.0, 1.5
+    r = fly_mission(two_rooms(), Pose2(1.0, 1.0, 0.0), (7.0, 3.0), settings, seed=0)
+    assert r.outcome in OUTCOMES and r.reason
+    wind = np.abs(np.column_stack((r.telemetry["wind_x"], r.telemetry["wind_y"])))
+    burst = (r.telemetry["t"] > 2.05) & (r.telemetry["t"] < 4.0)
+    assert wind[burst].std() > 3 * wind[~burst].std()  # the burst is in the outputs
+
+
+def test_bad_rates_are_refused():
+    settings = Settings()
+    settings.mission.slam_rate_hz = 3.0
+    with pytest.raises(ValueError, match="slam_rate_hz"):
+        fly_mission(two_rooms(), Pose2(1.0, 1.0, 0.0), (7.0, 3.0), settings)
