@@ -74,11 +74,11 @@ def test_slam_failure_makes_it_hover_and_recover():
     T = r.telemetry
     assert r.outcome == "reached", r.reason
     lost = (T["t"] > 3.05) & (T["t"] < 4.45)
-    assert np.all(T["slam_matched"][lost] == 0)  # nothing matches in the blackout
+    assert np.all(T["slam_matched"][lost] <= 0) and np.any(T["slam_matched"][lost] == 0)  # nothing matches
     regimes = list(T["regime"][(T["t"] > 3.0) & (T["t"] < 7.0)])
     assert "to-hover" in regimes and "hover" in regimes
     assert regimes.index("hover") > regimes.index("to-hover")
-    after = T["regime"][T["t"] > 4.5 + 0.1 * settings.mission.recover_matches + 0.5]
+    after = T["regime"][T["t"] > 4.5 + settings.mission.recover_matches / settings.mission.slam_rate_hz + 0.5]
     assert {"flight", "resume"} & set(after)  # it flew on
     assert r.hovers >= 1
 

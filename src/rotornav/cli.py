@@ -496,8 +496,6 @@ def fly(
     """
     import sys
 
-    import numpy as np
-
     from rotornav.geometry import Pose2
     from rotornav.io.runs import make_run_dir
     from rotornav.io.tables import write_csv

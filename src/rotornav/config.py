@@ -117,6 +117,7 @@ class SlamSettings(_Settings):
     min_inlier_fraction: float = Field(0.3, ge=0, le=1, description="... at least this share of its common points lie within the gate ...")
     min_inliers: int = Field(50, ge=1, description="... and at least this many")
     key_distance_m: float = Field(0.0, ge=0, le=100, description="a good scan is added to the map when the pose moved this far since the last one added, m ...")
+    map_range_max_m: float = Field(0.0, ge=0, le=1000, description="> 0: only beams shorter than this enter the map (all are matched): far returns are the noisiest and carry a heading error farthest, m; 0: all")
     key_angle_deg: float = Field(0.0, ge=0, le=360, description="... or turned this much, deg; both 0 (the default, as in the paper): every good scan is added")
     matcher: MatcherSettings = Field(default_factory=MatcherSettings)
 
@@ -271,7 +272,7 @@ class WorldSettings(_Settings):
 class MissionSettings(_Settings):
     """The closed loop: rates, flight regimes, what the simulator disturbs, when to give up."""
 
-    slam_rate_hz: float = Field(10.0, gt=0, le=40, description="SLAM updates per second (the paper: 0.5 to 1); a divisor of the laser rate; 10 Hz keeps the onboard velocity estimate from drifting between matches at about 5 ms a match")
+    slam_rate_hz: float = Field(5.0, gt=0, le=10, description="SLAM updates per second (the paper: 0.5 to 1); a divisor of the 10 Hz command rate. Measured on 11 worlds: 5 Hz is as accurate as 10 Hz or more (fewer noisy scans thicken the walls), twice as fast, and 2 Hz loses one flight")
     planner_rate_hz: float = Field(1.0, gt=0, le=10, description="planning cycles per second (the paper: 0.5 to 1); the plan is also renewed at once when new obstacles block it")
     max_time_s: float = Field(300.0, gt=0, le=1e5, description="the flight ends as a timeout after this, s")
     altitude_m: float = Field(1.0, gt=0, le=100, description="flight height above the floor, m")

@@ -109,7 +109,11 @@ class Slam:
             error, fraction, points, iterations = match.inlier_error, match.inlier_fraction, match.points, match.iterations
         updated = False
         if matched and self._is_key(pose):
-            updated = self.grid.integrate(scan, pose) > 0
+            mapped = scan
+            if s.map_range_max_m > 0 and s.map_range_max_m < scan.range_max:
+                mapped = LaserScan(scan.ranges, scan.angle_min, scan.angle_increment, scan.range_min,
+                                   max(s.map_range_max_m, scan.range_min * 1.001), scan.stamp)
+            updated = self.grid.integrate(mapped, pose) > 0
             if updated:
                 self._last_key = pose
         vg, vb, yaw_rate = self._velocities(pose, scan.stamp)
