@@ -4,7 +4,9 @@
 
 pyastar2d counts a diagonal step as 1 (its weights are per cell) and cuts corners, so its
 lengths differ; the comparison is time per query (both called from Python, medians) and,
-for rotornav, time per expanded node.
+for rotornav, time per expanded node. rotornav runs its jump point search (the planner's
+default), or plain A* with --plain; both give the optimal length, checked here against
+the scenarios' published lengths.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--queries", type=int, default=200, help="queries per map (seeded sample)")
     ap.add_argument("--json", help="also write the result to this file")
+    ap.add_argument("--plain", action="store_true", help="plain A* instead of the jump point search (the planner's default)")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     result = {}
@@ -42,7 +45,7 @@ def main() -> None:
         for p in sample:
             s, g = (p.start[1], p.start[0]), (p.goal[1], p.goal[0])
             t0 = time.perf_counter()
-            path = astar(blocked, s, g, "octile")
+            path = astar(blocked, s, g, "octile", jump_points=not args.plain)
             t1 = time.perf_counter()
             pyastar2d.astar_path(weights, s, g, allow_diagonal=True)
             t2 = time.perf_counter()

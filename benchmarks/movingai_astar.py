@@ -23,6 +23,7 @@ DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "movinga
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", help="also write the result to this file")
+    ap.add_argument("--plain", action="store_true", help="plain A* instead of the jump point search")
     args = ap.parse_args()
     result, total, worst_all = {}, 0, 0.0
     for scen in sorted((DATA / "scen").rglob("*.scen")):
@@ -31,7 +32,7 @@ def main() -> None:
         errors, times = [], []
         for p in problems:
             t0 = time.perf_counter()
-            path = astar(blocked, (p.start[1], p.start[0]), (p.goal[1], p.goal[0]), "octile")
+            path = astar(blocked, (p.start[1], p.start[0]), (p.goal[1], p.goal[0]), "octile", jump_points=not args.plain)
             times.append(time.perf_counter() - t0)
             errors.append(abs(path.length - p.optimal_length))
         worst = float(np.max(errors))

@@ -7,8 +7,105 @@
 
 namespace rotornav {
 
+namespace {
+
+// Jump point search (Harabor and Grastien, 2011) in its form for grids where a diagonal
+// step needs both side cells free: from each expanded jump point, the directions the
+// pruning rules keep are followed in straight or diagonal lines until a cell with a forced
+// neighbour, the goal, or (diagonally) a cell from which a straight line finds one. It
+// expands far fewer nodes than A* and finds paths of the same, optimal, length.
+template <class Push, class Pop, class Heap, class H>
+void jump_point_search(const std::vector<std::uint8_t>& state_in, int W, std::int32_t s, std::int32_t t,
+                       std::vector<double>& g, std::vector<std::int32_t>& parent, Push& push, Pop& pop,
+                       Heap& heap, H& h, AStarResult& out) {
+  std::vector<std::uint8_t>& state = const_cast<std::vector<std::uint8_t>&>(state_in);
+  constexpr double kSqrt2 = 1.4142135623730951;
+  auto free = [&](std::int32_t v) { return state[v] != 1; };  // closed cells are free cells
+  // A straight line from u: the first jump point, or -1.
+  auto straight = [&](std::int32_t u, int dr, int dc) -> std::int32_t {
+    const std::int32_t d = dr * W + dc;
+    for (std::int32_t v = u + d;; v += d) {
+      if (!free(v)) return -1;
+      if (v == t) return v;
+      if (dc != 0) {
+        if ((free(v - W) && !free(v - W - dc)) || (free(v + W) && !free(v + W - dc))) return v;
+      } else {
+        if ((free(v - 1) && !free(v - 1 - dr * W)) || (free(v + 1) && !free(v + 1 - dr * W))) return v;
+      }
+    }
+  };
+  // A diagonal line from u (its first step allowed): the first jump point, or -1.
+  auto diagonal = [&](std::int32_t u, int dr, int dc) -> std::int32_t {
+    for (std::int32_t v = u + dr * W + dc;; v += dr * W + dc) {
+      if (!free(v)) return -1;
+      if (v == t) return v;
+      if (straight(v, dr, 0) >= 0 || straight(v, 0, dc) >= 0) return v;
+      if (!(free(v + dc) && free(v + dr * W))) return -1;  // no corner cutting
+    }
+  };
+  while (!heap.empty()) {
+    const std::int32_t u = pop().v;
+    if (state[u] == 2) continue;
+    state[u] = 2;
+    ++out.expanded;
+    if (u == t) return;
+    const std::int32_t p = parent[u];
+    int dirs[8][2], nd = 0;
+    auto add = [&](int a, int b) { dirs[nd][0] = a; dirs[nd][1] = b; ++nd; };
+    if (p < 0) {  // the start: every direction
+      for (int a = -1; a <= 1; ++a)
+        for (int b = -1; b <= 1; ++b) {
+          if (a == 0 && b == 0) continue;
+          if (a != 0 && b != 0 && !(free(u + a * W) && free(u + b))) continue;
+          if (free(u + a * W + b)) add(a, b);
+        }
+    } else {
+      const int dr = (u / W > p / W) - (u / W < p / W), dc = (u % W > p % W) - (u % W < p % W);
+      if (dr != 0 && dc != 0) {
+        const bool vert = free(u + dr * W), hor = free(u + dc);
+        if (vert) add(dr, 0);
+        if (hor) add(0, dc);
+        if (vert && hor) add(dr, dc);
+      } else if (dc != 0) {
+        const bool next = free(u + dc), up = free(u - W), down = free(u + W);
+        if (next) {
+          add(0, dc);
+          if (up) add(-1, dc);
+          if (down) add(1, dc);
+        }
+        if (up) add(-1, 0);
+        if (down) add(1, 0);
+      } else {
+        const bool next = free(u + dr * W), left = free(u - 1), right = free(u + 1);
+        if (next) {
+          add(dr, 0);
+          if (left) add(dr, -1);
+          if (right) add(dr, 1);
+        }
+        if (left) add(0, -1);
+        if (right) add(0, 1);
+      }
+    }
+    const int ur = u / W, uc = u % W;
+    for (int k = 0; k < nd; ++k) {
+      const int a = dirs[k][0], b = dirs[k][1];
+      const std::int32_t v = (a != 0 && b != 0) ? diagonal(u, a, b) : straight(u, a, b);
+      if (v < 0 || state[v] == 2) continue;
+      const int steps = std::max(std::abs(v / W - ur), std::abs(v % W - uc));
+      const double ng = g[u] + steps * ((a != 0 && b != 0) ? kSqrt2 : 1.0);
+      if (ng < g[v]) {
+        g[v] = ng;
+        parent[v] = u;
+        push({ng + h(v / W - 1, v % W - 1), static_cast<float>(ng), v});
+      }
+    }
+  }
+}
+
+}  // namespace
+
 AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c0, int r1, int c1,
-                  int heuristic) {
+                  int heuristic, bool jump) {
   AStarResult out;
   auto inside_free = [&](int r, int c) {
     return r >= 0 && c >= 0 && r < rows && c < cols && !blocked[static_cast<std::size_t>(r) * cols + c];
@@ -80,7 +177,10 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
   const int dc[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   std::int32_t step[8];
   for (int k = 0; k < 8; ++k) step[k] = dr[k] * W + dc[k];
-  while (!heap.empty()) {
+  if (jump) {
+    jump_point_search(state, W, s, t, g, parent, push, pop, heap, h, out);
+  }
+  while (!jump && !heap.empty()) {
     const std::int32_t u = pop().v;
     if (state[u] == 2) continue;  // closed already: a stale entry
     state[u] = 2;
@@ -108,8 +208,15 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
   out.length = g[t];
   std::vector<std::int32_t> rev;
   for (std::int32_t v = t; v >= 0; v = parent[v]) {
-    rev.push_back(v % W - 1);
-    rev.push_back(v / W - 1);
+    const std::int32_t p = v == s ? -1 : parent[v];
+    // Jump points lie on straight or diagonal lines from their parents: fill the cells between.
+    const int vr = v / W, vc = v % W;
+    const int sr = p < 0 ? 0 : (p / W > vr) - (p / W < vr), sc = p < 0 ? 0 : (p % W > vc) - (p % W < vc);
+    for (std::int32_t q = v; q != p; q += sr * W + sc) {
+      rev.push_back(q % W - 1);
+      rev.push_back(q / W - 1);
+      if (p < 0) break;
+    }
     if (v == s) break;
   }
   out.path.assign(rev.rbegin(), rev.rend());  // (row, col) pairs from the start

@@ -16,9 +16,11 @@ struct AStarResult {
 
 // A* over the free cells (blocked == 0) of a rows x cols raster, row-major: 8-connected,
 // a straight step costs 1 and a diagonal sqrt(2), and a diagonal step needs both side
-// cells free. heuristic 0: Euclidean, 1: octile (both admissible and consistent).
+// cells free. heuristic 0: Euclidean, 1: octile (both admissible and consistent). With
+// ``jump``, jump point search: the same optimal length from far fewer expansions; the path
+// is filled in cell by cell between the jump points.
 AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c0, int r1, int c1,
-                  int heuristic);
+                  int heuristic, bool jump = false);
 
 // Breadth-first steps from cell (r0, c0) over the free cells (blocked == 0) of a
 // rows x cols raster, row-major; 4-connected, or 8-connected without corner cutting

@@ -305,12 +305,12 @@ NB_MODULE(_core, m) {
         nb::call_guard<nb::gil_scoped_release>());
 
   m.def("astar",
-        [](In<std::uint8_t, nb::ndim<2>> blocked, int r0, int c0, int r1, int c1, int heuristic) {
+        [](In<std::uint8_t, nb::ndim<2>> blocked, int r0, int c0, int r1, int c1, int heuristic, bool jump) {
           const int rows = static_cast<int>(blocked.shape(0)), cols = static_cast<int>(blocked.shape(1));
           AStarResult r;
           {
             nb::gil_scoped_release release;
-            r = astar(blocked.data(), rows, cols, r0, c0, r1, c1, heuristic);
+            r = astar(blocked.data(), rows, cols, r0, c0, r1, c1, heuristic, jump);
           }
           const std::size_t k = r.path.size() / 2;
           std::int32_t* out;
@@ -318,7 +318,7 @@ NB_MODULE(_core, m) {
           std::copy(r.path.begin(), r.path.end(), out);
           return nb::make_tuple(r.found, r.length, arr, r.expanded);
         },
-        "blocked"_a, "r0"_a, "c0"_a, "r1"_a, "c1"_a, "heuristic"_a);
+        "blocked"_a, "r0"_a, "c0"_a, "r1"_a, "c1"_a, "heuristic"_a, "jump"_a = false);
 
   m.def("bfs_steps",
         [](In<std::uint8_t, nb::ndim<2>> blocked, int r0, int c0, bool eight) {

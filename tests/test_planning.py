@@ -41,8 +41,9 @@ def dijkstra(blocked):
     return dist
 
 
+@pytest.mark.parametrize("jump_points", [False, True])
 @pytest.mark.parametrize("seed", range(30))
-def test_astar_equals_brute_force_dijkstra(seed):
+def test_astar_equals_brute_force_dijkstra(seed, jump_points):
     rng = np.random.default_rng(seed)
     blocked = rng.random((int(rng.integers(5, 25)), int(rng.integers(5, 25)))) < rng.uniform(0.1, 0.4)
     blocked[0, 0] = False
@@ -51,7 +52,7 @@ def test_astar_equals_brute_force_dijkstra(seed):
     for r, c in free[rng.choice(len(free), size=min(10, len(free)), replace=False)]:
         for heuristic in ("euclidean", "octile"):
             if (r, c) in dist:
-                path = astar(blocked, (0, 0), (r, c), heuristic)
+                path = astar(blocked, (0, 0), (r, c), heuristic, jump_points)
                 assert path.length == pytest.approx(dist[(r, c)], abs=1e-9)
                 # The path itself: free cells, unit or diagonal steps, no corner cut, its length.
                 steps = np.diff(path.cells, axis=0)
@@ -62,13 +63,13 @@ def test_astar_equals_brute_force_dijkstra(seed):
                 assert np.sum(np.where(np.abs(steps).sum(axis=1) == 2, SQRT2, 1.0)) == pytest.approx(path.length)
             else:
                 with pytest.raises(NoPathError):
-                    astar(blocked, (0, 0), (r, c), heuristic)
+                    astar(blocked, (0, 0), (r, c), heuristic, jump_points)
 
 
 def test_astar_against_moving_ai_optimal_lengths(shared_data):
     """A seeded sample of every shared Moving AI scenario file (10 problems and the last,
-    longest one): the A* length equals the optimal length within 1e-2 (the files print
-    about 6 significant digits)."""
+    longest one): the A* and jump-point lengths equal the optimal length within 1e-2 (the
+    files print about 6 significant digits)."""
     rng = np.random.default_rng(0)
     checked, worst = 0, 0.0
     for scen in sorted((shared_data / "movingai" / "scen").rglob("*.scen")):
@@ -76,10 +77,11 @@ def test_astar_against_moving_ai_optimal_lengths(shared_data):
         map_path = next((shared_data / "movingai" / "maps").rglob(problems[0].map_name))
         blocked = read_movingai(map_path)
         for p in [problems[i] for i in rng.choice(len(problems), 10, replace=False)] + [problems[-1]]:
-            path = astar(blocked, (p.start[1], p.start[0]), (p.goal[1], p.goal[0]), "octile")
-            worst = max(worst, abs(path.length - p.optimal_length))
-            checked += 1
-    assert checked >= 16 * 11
+            for jump_points in (False, True):  # plain A* and the jump point search
+                path = astar(blocked, (p.start[1], p.start[0]), (p.goal[1], p.goal[0]), "octile", jump_points)
+                worst = max(worst, abs(path.length - p.optimal_length))
+                checked += 1
+    assert checked >= 2 * 16 * 11
     assert worst < 1e-2
 
 

@@ -15,7 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rotornav.config import Settings
+from rotornav.config import PlannerSettings, Settings
 from rotornav.control.inverse_simulation import InverseSimulation
 from rotornav.geometry import Pose2
 from rotornav.planning.astar import NoPathError, astar
@@ -110,6 +110,7 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
             continue
         maze60.append(b)
     field = PotentialField()
+    planner = PlannerSettings()
     # The helicopter: one inverse-simulation step per model from hover towards a gentle target,
     # and 10 s of the nonlinear model at the simulator's default step.
     settings = Settings()
@@ -138,8 +139,9 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
         "grid_integrate_ms": lambda i: grid.integrate(scans[i % n], poses[i % n]),
         # One SLAM update: matching (coarse start, pattern search, re-casts) and the map update.
         "slam_update_ms": lambda i: slam.update(fresh[i % n], poses[i % n].compose(offsets[i % n])),
-        # A* on a 60 x 60 coarse grid (random obstacles, 25 %) between far corners.
-        "astar_replan_ms": lambda i: astar(maze60[i % len(maze60)], (0, 0), (59, 59)),
+        # A* (the planner's default: jump point search) on a 60 x 60 coarse grid (random
+        # obstacles, 25 %) between far corners.
+        "astar_replan_ms": lambda i: astar(maze60[i % len(maze60)], (0, 0), (59, 59), planner.heuristic, planner.jump_points),
         # One evaluation of the potential field's forces on the lap's 10 mm grid.
         "field_step_ms": lambda i: field.force(grid, poses[i % n], world.goal),
         # One 0.1 s inverse-simulation step (Newton, 2-step horizon), the default linear-aero model.

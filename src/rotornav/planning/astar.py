@@ -35,11 +35,13 @@ def _cell(name: str, value, shape) -> tuple[int, int]:
     return r, c
 
 
-def astar(blocked, start, goal, heuristic: str = "euclidean") -> AStarPath:
+def astar(blocked, start, goal, heuristic: str = "euclidean", jump_points: bool = False) -> AStarPath:
     """Shortest 8-connected path over the free cells of ``blocked`` (2D bool, rows x cols)
     from cell ``start`` to cell ``goal`` (row, col). A straight step costs 1, a diagonal
-    sqrt(2), and a diagonal needs both side cells free. Raises NoPathError when the goal
-    cannot be reached (or start or goal is blocked)."""
+    sqrt(2), and a diagonal needs both side cells free. With ``jump_points``, jump point
+    search: the same optimal length from far fewer expansions (``expanded`` then counts
+    jump points). Raises NoPathError when the goal cannot be reached (or start or goal is
+    blocked)."""
     b = np.asarray(blocked)
     if b.ndim != 2 or b.size == 0:
         raise ValueError(f"blocked must be a non-empty 2D array (rows, cols), got shape {b.shape}")
@@ -53,7 +55,8 @@ def astar(blocked, start, goal, heuristic: str = "euclidean") -> AStarPath:
     if b[g]:
         raise NoPathError(f"goal cell {g} is blocked")
     # bool and uint8 share their layout: a view, not a copy.
-    found, length, cells, expanded = _core.astar(np.ascontiguousarray(b).view(np.uint8), *s, *g, HEURISTICS[heuristic])
+    found, length, cells, expanded = _core.astar(np.ascontiguousarray(b).view(np.uint8), *s, *g, HEURISTICS[heuristic],
+                                              bool(jump_points))
     if not found:
         raise NoPathError(f"no path from {s} to {g} over the free cells")
     return AStarPath(cells, float(length), int(expanded))

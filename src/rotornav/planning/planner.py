@@ -87,7 +87,7 @@ class PathPlanner:
             if blocked[r0, c0]:  # inside the inflation: free its cells next to this one
                 rows, cols = slice(max(0, r0 - 1), r0 + 2), slice(max(0, c0 - 1), c0 + 2)
                 blocked[rows, cols] &= raw.blocked[rows, cols]
-        path = astar(blocked, s, g, self.settings.heuristic)
+        path = astar(blocked, s, g, self.settings.heuristic, self.settings.jump_points)
         xy = np.column_stack(coarse.center(path.cells[:, 0], path.cells[:, 1]))
         xy[-1] = goal
         return xy
@@ -198,7 +198,7 @@ def optimal_length(world, start, goal, radius_m: float, cell_m: float = 0.05) ->
     raster = free_raster(world, radius_m, cell_m)
     s, g = raster.cell_of(*start), raster.cell_of(*goal)
     blocked = ~raster.free
-    path = astar(blocked, s, g, "octile")
+    path = astar(blocked, s, g, "octile", jump_points=True)
     return path.length * cell_m
 
 
