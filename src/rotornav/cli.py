@@ -83,20 +83,12 @@ def config(
 
 
 def resolve_world(spec: str, world_seed: int, settings: Settings):
-    """A world from a generator kind or a map file path; map files get default endpoints."""
-    from rotornav.world import MapFileError, default_endpoints, generate, load
+    """A world from a generator kind or a map file (see rotornav.world.world_from_spec)."""
+    from rotornav.world import world_from_spec
 
-    radius = settings.vehicle.radius_m
     try:
-        if spec in WORLD_KINDS:
-            return generate(spec, world_seed, radius)
-        path = Path(spec)
-        if not path.exists():
-            raise UserError(f"'{spec}' is neither a world kind ({', '.join(WORLD_KINDS)}) nor an existing map file")
-        world = load(path, settings.world.movingai_cell_m)
-        start, goal = default_endpoints(world, radius)
-        return world.with_endpoints(start, goal)
-    except (MapFileError, ValueError) as error:
+        return world_from_spec(spec, world_seed, settings.vehicle.radius_m, settings.world.movingai_cell_m)
+    except ValueError as error:
         raise UserError(str(error)) from None
 
 
@@ -551,6 +543,58 @@ def fly(
     typer.echo(f"wrote     {folder}/ ({', '.join(written)})")
     if s["outcome"] not in ("reached", "unreachable"):
         raise typer.Exit(1)
+
+
+@app.command()
+def campaign(
+    campaign_file: Optional[Path] = typer.Argument(None, help="A YAML campaign file (worlds, world_seeds, seeds, set, config, time_limit_s) instead of the options."),
+    out: Path = typer.Option(..., "--out", help="Campaign folder: results.jsonl, summary.csv, summary.md, success.png, errors.png.", rich_help_panel="Output"),
+    worlds: str = typer.Option("office", "--worlds", help=f"Comma-separated world kinds ({', '.join(WORLD_KINDS)}) or map files.", rich_help_panel="What to vary"),
+    world_seeds: str = typer.Option("0", "--world-seeds", help="World seeds: a range 0..9 or a list 1,4,7.", rich_help_panel="What to vary"),
+    seeds: str = typer.Option("0", "--seeds", help="Flight seeds: a range or a list.", rich_help_panel="What to vary"),
+    sets: Optional[list[str]] = typer.Option(None, "--set", help="KEY=V1,V2,... for any setting by its dotted name (repeatable).", rich_help_panel="What to vary"),
+    engine: str = typer.Option("local", "--engine", help="local (a pool of processes) or ray.", rich_help_panel="Engine"),
+    workers: Optional[int] = typer.Option(None, "--workers", min=1, help="Processes for the local engine [the number of cores].", rich_help_panel="Engine"),
+    address: Optional[str] = typer.Option(None, "--address", help="Ray cluster address [start a local Ray].", rich_help_panel="Engine"),
+    time_limit: float = typer.Option(600.0, "--time-limit-s", min=0, help="A mission running longer is recorded as failed, s (0: none).", rich_help_panel="Engine"),
+    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file the --set values are laid over.", rich_help_panel="Settings"),
+) -> None:
+    """Run many missions: every world x world seed x seed x setting value.
+
+    Each finished mission is appended to DIR/results.jsonl at once; running the same
+    command again resumes, skipping what is done. A mission that raises or passes the
+    time limit is recorded as failed and the campaign goes on. At the end: summary.csv
+    and summary.md (per value: runs, success rate with a 95 % interval, SLAM error and
+    length ratio quantiles, real-time factor), success.png and errors.png.
+    """
+    from rotornav.campaign import Campaign, CampaignError, parse_sets, parse_values, run_campaign, write_summary
+
+    try:
+        if campaign_file is not None:
+            spec = Campaign.from_file(campaign_file)
+        else:
+            spec = Campaign(worlds.split(","), parse_values(world_seeds, "--world-seeds"), parse_values(seeds, "--seeds"),
+                            parse_sets(sets or []), str(config) if config else None, time_limit)
+        total = len(spec.runs())
+    except (CampaignError, ConfigError) as error:
+        _fail(str(error))
+    typer.echo(f"campaign  {total} missions on {engine}" + (f" ({workers} workers)" if engine == "local" and workers else ""))
+
+    def progress(done: int, total: int, counts) -> None:
+        tally = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+        typer.echo(f"[{done}/{total}] {tally}", err=True)
+
+    try:
+        records = run_campaign(spec, out, engine, workers, address, progress)
+    except CampaignError as error:
+        _fail(str(error))
+    except KeyboardInterrupt:
+        typer.secho(f"stopped: the finished missions are in {out}/results.jsonl; run the same command to resume",
+                    fg=typer.colors.YELLOW, err=True)
+        raise typer.Exit(130)
+    paths = write_summary(records, spec, out)
+    typer.echo((Path(out) / "summary.md").read_text())
+    typer.echo(f"wrote     {out}/ (results.jsonl, " + ", ".join(p.name for p in paths.values()) + ")")
 
 
 @app.command()

@@ -1,7 +1,7 @@
 """The true building: walls, generators of indoor places, map-file loaders and writers."""
 
 from rotornav.world.generators import DEFAULT_RADIUS_M, GENERATORS, generate
-from rotornav.world.loaders import load, walls_from_occupancy, world_raster, write_world_map
+from rotornav.world.loaders import load, walls_from_occupancy, world_from_spec, world_raster, write_world_map
 from rotornav.world.map_server import MapFileError, read_map, write_map
 from rotornav.world.raster import FreeRaster, connected, default_endpoints, free_raster, route
 from rotornav.world.world import World
@@ -20,6 +20,7 @@ __all__ = [
     "read_map",
     "route",
     "walls_from_occupancy",
+    "world_from_spec",
     "world_raster",
     "write_map",
     "write_world_map",

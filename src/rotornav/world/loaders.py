@@ -125,3 +125,21 @@ def write_world_map(world: World, yaml_path: str | Path, resolution_m: float = 0
     """Writes the walls of ``world`` as map_server YAML + PGM at ``resolution_m``."""
     occupied, x0, y0 = world_raster(world, resolution_m, margin_m)
     return write_map(yaml_path, occupied, resolution_m, (x0, y0))
+
+
+def world_from_spec(spec: str, seed: int = 0, radius_m: float = 0.276, movingai_cell_m: float = 0.5) -> World:
+    """A world from a generator kind (with ``seed``) or a map file path; a map file gets
+    default endpoints (two far-apart points of its largest free region for the disc).
+    Raises ValueError (or MapFileError) saying what is wrong."""
+    from rotornav.config import WORLD_KINDS
+    from rotornav.world.generators import generate
+    from rotornav.world.raster import default_endpoints
+
+    if spec in WORLD_KINDS:
+        return generate(spec, seed, radius_m)
+    path = Path(spec)
+    if not path.exists():
+        raise ValueError(f"'{spec}' is neither a world kind ({', '.join(WORLD_KINDS)}) nor an existing map file")
+    world = load(path, movingai_cell_m)
+    start, goal = default_endpoints(world, radius_m)
+    return world.with_endpoints(start, goal)

@@ -1,0 +1,424 @@
+"""Campaigns: many missions over worlds, seeds and setting values, on this machine's cores
+(a process pool) or on a Ray cluster, each result appended to ``results.jsonl`` as it
+finishes so that a stopped campaign resumes where it was.
+
+The runs are the product of the worlds, the world seeds, the seeds and the values of each
+``--set`` setting. Every combination of settings is validated before anything runs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import os
+import signal
+import time
+from collections import Counter
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from rotornav.config import WORLD_KINDS, ConfigError, Settings, load_settings, merged, settings_from_dict
+
+# Summary fields a mission reports that depend on the machine, not on the flight.
+TIMING_FIELDS = ("wall_time_s", "real_time_factor", "time_share", "time_s")
+
+
+class CampaignError(ValueError):
+    """A campaign that cannot run as given; the message says what is wrong."""
+
+
+def parse_values(text: str, what: str) -> list[int]:
+    """Integers from a range ``0..9`` (both ends included) or a list ``1,4,7``."""
+    text = str(text).strip()
+    try:
+        if ".." in text:
+            a, b = (int(v) for v in text.split(".."))
+            if b < a:
+                raise CampaignError(f"{what}: the range {text} runs backwards")
+            return list(range(a, b + 1))
+        return [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise CampaignError(f"{what} must be a range like 0..9 or a list like 1,4,7 of integers, got {text!r}") from None
+
+
+def _setting_value(text: str) -> Any:
+    """A --set value as YAML reads it (numbers, true/false, strings)."""
+    return yaml.safe_load(text) if text.strip() else text
+
+
+def parse_sets(items: Iterable[str]) -> dict[str, list[Any]]:
+    """``KEY=V1,V2,...`` items as {dotted key: [values]}."""
+    out: dict[str, list[Any]] = {}
+    for item in items:
+        if "=" not in item:
+            raise CampaignError(f"--set expects KEY=V1,V2,... (a dotted setting name), got {item!r}")
+        key, values = item.split("=", 1)
+        out[key.strip()] = [_setting_value(v) for v in values.split(",")]
+    return out
+
+
+def _nested(key: str, value: Any) -> dict:
+    d: dict = value
+    for part in reversed(key.split(".")):
+        d = {part: d}
+    return d
+
+
+@dataclass
+class Campaign:
+    """What to run: worlds (kinds or map files) x world seeds x seeds x the values of each
+    setting, over the base settings (a YAML file, or the defaults)."""
+
+    worlds: list[str]
+    world_seeds: list[int]
+    seeds: list[int]
+    sets: dict[str, list[Any]] = field(default_factory=dict)
+    config: str | None = None
+    time_limit_s: float = 600.0
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> Campaign:
+        """A campaign from YAML: worlds, world_seeds, seeds (ranges or lists), set (a mapping
+        of dotted names to lists of values), config, time_limit_s."""
+        path = Path(path)
+        try:
+            data = yaml.safe_load(path.read_text()) or {}
+        except (OSError, yaml.YAMLError) as error:
+            raise CampaignError(f"cannot read campaign file {path}: {error}") from None
+        if not isinstance(data, dict):
+            raise CampaignError(f"{path}: expected a mapping (worlds, world_seeds, seeds, set, ...)")
+        unknown = set(data) - {"worlds", "world_seeds", "seeds", "set", "config", "time_limit_s"}
+        if unknown:
+            raise CampaignError(f"{path}: unknown campaign field(s) {', '.join(sorted(unknown))}")
+        worlds = data.get("worlds", ["office"])
+        worlds = worlds.split(",") if isinstance(worlds, str) else [str(w) for w in worlds]
+        as_list = lambda v, what: parse_values(v, what) if isinstance(v, (str, int)) else [int(x) for x in v]  # noqa: E731
+        sets = {k: (v if isinstance(v, list) else [v]) for k, v in (data.get("set") or {}).items()}
+        return cls(worlds, as_list(data.get("world_seeds", "0"), "world_seeds"), as_list(data.get("seeds", "0"), "seeds"),
+                   sets, data.get("config"), float(data.get("time_limit_s", 600.0)))
+
+    def runs(self) -> list[dict]:
+        """Every run as a plain dict (its parameters and id), settings validated first."""
+        if not self.worlds or not self.world_seeds or not self.seeds:
+            raise CampaignError("a campaign needs at least one world, one world seed and one seed")
+        for w in self.worlds:
+            if w not in WORLD_KINDS and not Path(w).exists():
+                raise CampaignError(f"world {w!r} is neither a kind ({', '.join(WORLD_KINDS)}) nor an existing map file")
+        base = load_settings(self.config).model_dump() if self.config else Settings().model_dump()
+        keys = list(self.sets)
+        combos = list(itertools.product(*(self.sets[k] for k in keys))) or [()]
+        for combo in combos:  # refuse a bad name or value before anything runs
+            data = base
+            for k, v in zip(keys, combo):
+                data = merged(data, _nested(k, v))
+                if not _has_key(base, k):
+                    raise CampaignError(f"unknown setting {k!r} in --set (see rotornav config for the names)")
+            try:
+                settings_from_dict(data, "--set")
+            except ConfigError as error:
+                raise CampaignError(str(error)) from None
+        runs = []
+        for world, wseed, seed, combo in itertools.product(self.worlds, self.world_seeds, self.seeds, combos):
+            params = {"world": world, "world_seed": wseed, "seed": seed, "set": dict(zip(keys, combo))}
+            params["id"] = run_id(params)
+            params["config"] = self.config
+            params["time_limit_s"] = self.time_limit_s
+            runs.append(params)
+        return runs
+
+
+def _has_key(data: dict, dotted: str) -> bool:
+    d: Any = data
+    for part in dotted.split("."):
+        if not isinstance(d, dict) or part not in d:
+            return False
+        d = d[part]
+    return True
+
+
+def run_id(params: dict) -> str:
+    """A stable id of a run's parameters: the key that resume skips by."""
+    text = json.dumps({k: params[k] for k in ("world", "world_seed", "seed", "set")}, sort_keys=True, default=str)
+    return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+
+class _TimeLimit(Exception):
+    pass
+
+
+def run_one(params: dict) -> dict:
+    """One mission of a campaign; never raises: a failure is recorded with its error text."""
+    from rotornav.mission import fly_mission
+    from rotornav.world import world_from_spec
+
+    t0 = time.perf_counter()
+    record = {k: params[k] for k in ("id", "world", "world_seed", "seed", "set")}
+    limit = float(params.get("time_limit_s") or 0)
+    old = None
+    try:
+        base = load_settings(params.get("config")).model_dump()
+        for k, v in params["set"].items():
+            base = merged(base, _nested(k, v))
+        settings = settings_from_dict(base, "--set")
+        world = world_from_spec(params["world"], params["world_seed"], settings.vehicle.radius_m,
+                                settings.world.movingai_cell_m)
+        if limit > 0 and hasattr(signal, "SIGALRM"):
+            def _alarm(signum, frame):  # noqa: ARG001
+                raise _TimeLimit()
+            try:
+                old = signal.signal(signal.SIGALRM, _alarm)
+                signal.setitimer(signal.ITIMER_REAL, limit)
+            except ValueError:  # not the main thread (some Ray workers): no limit there
+                old = None
+        summary = fly_mission(world, world.start, world.goal, settings, params["seed"]).summary()
+        record.update(status="done", outcome=summary["outcome"], metrics=summary, error=None)
+    except _TimeLimit:
+        record.update(status="failed", outcome="failed", metrics=None, error=f"passed the time limit of {limit:g} s")
+    except Exception as error:  # noqa: BLE001 - a failed mission is data, the campaign goes on
+        record.update(status="failed", outcome="failed", metrics=None, error=f"{type(error).__name__}: {error}")
+    finally:
+        if old is not None:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGALRM, old)
+    record["wall_time_s"] = time.perf_counter() - t0
+    return record
+
+
+def read_results(path: Path) -> list[dict]:
+    """The records of results.jsonl; a line cut short by a stop is ignored."""
+    if not path.exists():
+        return []
+    out = []
+    for line in path.read_text().splitlines():
+        try:
+            out.append(json.loads(line))
+        except json.JSONDecodeError:
+            continue
+    return out
+
+
+class _Appender:
+    """Appends one JSON line per result and syncs it: nothing finished is lost."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        # A stop can leave a half-written last line: end it so the next record starts clean.
+        if path.exists() and path.stat().st_size > 0 and not path.read_bytes().endswith(b"\n"):
+            with open(path, "ab") as f:
+                f.write(b"\n")
+        self.file = open(path, "a", encoding="utf-8")
+
+    def __call__(self, record: dict) -> None:
+        self.file.write(json.dumps(record, default=str) + "\n")
+        self.file.flush()
+        os.fsync(self.file.fileno())
+
+    def close(self) -> None:
+        self.file.close()
+
+
+def run_campaign(campaign: Campaign, out: str | Path, engine: str = "local", workers: int | None = None,
+                 address: str | None = None, progress: Callable[[int, int, Counter], None] | None = None) -> list[dict]:
+    """Runs what ``out/results.jsonl`` does not hold yet and returns every record. Ray is
+    connected (or started) before anything is written."""
+    runs = campaign.runs()
+    if engine not in ("local", "ray"):
+        raise CampaignError(f"engine must be local or ray, got {engine!r}")
+    ray = None
+    if engine == "ray":
+        ray = _connect_ray(address)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    results_path = out / "results.jsonl"
+    done = {r["id"]: r for r in read_results(results_path)}
+    todo = [r for r in runs if r["id"] not in done]
+    counts = Counter(r["outcome"] for r in done.values() if r["id"] in {x["id"] for x in runs})
+    total, finished = len(runs), len(runs) - len(todo)
+    append = _Appender(results_path)
+    from concurrent.futures.process import BrokenProcessPool
+
+    try:
+        for record in (_ray_map(ray, todo) if ray is not None else _local_map(todo, workers)):
+            append(record)
+            done[record["id"]] = record
+            counts[record["outcome"]] += 1
+            finished += 1
+            if progress:
+                progress(finished, total, counts)
+    except BrokenProcessPool:
+        raise CampaignError(f"a worker process died; the {finished} finished missions are kept in {results_path}: "
+                            "run the same command again to resume") from None
+    finally:
+        append.close()
+    return [done[r["id"]] for r in runs if r["id"] in done]
+
+
+def _local_map(runs: list[dict], workers: int | None):
+    """Results as they finish, from a pool of processes (in order of completion)."""
+    if not runs:
+        return
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    n = workers or os.cpu_count() or 1
+    if n <= 1:
+        for r in runs:
+            yield run_one(r)
+        return
+    with ProcessPoolExecutor(max_workers=n) as pool:
+        pending = {pool.submit(run_one, r) for r in runs}
+        try:
+            while pending:
+                ready, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for f in ready:
+                    yield f.result()
+        except BaseException:
+            for f in pending:
+                f.cancel()
+            raise
+
+
+def _connect_ray(address: str | None):
+    try:
+        import ray
+    except ImportError:
+        raise CampaignError("--engine ray needs Ray: pip install 'rotornav[cluster]'") from None
+    if address and address != "auto":
+        _check_reachable(address)
+    try:
+        if address:
+            ray.init(address=address, ignore_reinit_error=True, logging_level="ERROR", log_to_driver=False)
+        else:
+            ray.init(ignore_reinit_error=True, logging_level="ERROR", log_to_driver=False, include_dashboard=False)
+    except Exception as error:  # noqa: BLE001 - any failure to connect is the user's to fix
+        raise CampaignError(f"cannot reach the Ray cluster at {address or 'a new local Ray'}: {error}") from None
+    return ray
+
+
+def _check_reachable(address: str, timeout_s: float = 3.0) -> None:
+    """Refuses a Ray address whose host and port do not answer (Ray itself would retry for
+    a minute and more)."""
+    import socket
+
+    hostport = address.split("://", 1)[-1]
+    host, _, port = hostport.rpartition(":")
+    if not host or not port.isdigit():
+        raise CampaignError(f"Ray address {address!r} must be host:port (or ray://host:port, or auto)")
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout_s):
+            pass
+    except OSError as error:
+        raise CampaignError(f"cannot reach the Ray cluster at {address}: {error.strerror or error}") from None
+
+
+def _ray_map(ray, runs: list[dict]):
+    if not runs:
+        return
+    remote = ray.remote(run_one)
+    pending = [remote.remote(r) for r in runs]
+    try:
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            for ref in ready:
+                yield ray.get(ref)
+    except BaseException:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+        raise
+
+
+# --- the summary -------------------------------------------------------------------------
+
+
+def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval of a success rate (95 % by default)."""
+    if n == 0:
+        return (math.nan, math.nan)
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def varied(campaign: Campaign) -> list[str]:
+    """The parameters that take more than one value: world, world_seed, seed, set keys."""
+    out = [k for k, v in (("world", campaign.worlds), ("world_seed", campaign.world_seeds), ("seed", campaign.seeds)) if len(v) > 1]
+    return out + [k for k, v in campaign.sets.items() if len(v) > 1] or ["world"]
+
+
+def _value(record: dict, parameter: str):
+    return record["set"].get(parameter) if parameter in record["set"] else record[parameter]
+
+
+def summarize(records: list[dict], parameters: list[str]) -> list[dict]:
+    """One row per value of each varied parameter: runs, success rate with its 95 % interval,
+    SLAM error and length ratio quantiles, real-time factor."""
+    rows = []
+    q = lambda v, p: float(np.percentile(v, p)) if len(v) else math.nan  # noqa: E731
+    for parameter in parameters:
+        values = sorted({json.dumps(_value(r, parameter), default=str) for r in records})
+        for text in values:
+            group = [r for r in records if json.dumps(_value(r, parameter), default=str) == text]
+            ok = [r for r in group if r["outcome"] == "reached"]
+            metrics = [r["metrics"] for r in group if r["metrics"]]
+            slam = [m["slam_position_rms_m"] for m in metrics if m["slam_position_rms_m"] == m["slam_position_rms_m"]]
+            ratio = [r["metrics"]["length_ratio"] for r in ok]
+            rtf = [m["real_time_factor"] for m in metrics]
+            lo, hi = wilson(len(ok), len(group))
+            rows.append({
+                "parameter": parameter, "value": json.loads(text), "runs": len(group),
+                "reached": len(ok), "failed": sum(r["status"] == "failed" for r in group),
+                "success_rate": len(ok) / len(group), "success_low": lo, "success_high": hi,
+                "slam_rms_median_m": q(slam, 50), "slam_rms_p90_m": q(slam, 90),
+                "length_ratio_median": q(ratio, 50), "length_ratio_p90": q(ratio, 90),
+                "real_time_factor_median": q(rtf, 50),
+            })
+    return rows
+
+
+def write_summary(records: list[dict], campaign: Campaign, out: str | Path) -> dict[str, Path]:
+    """summary.csv, summary.md, success.png and errors.png in ``out``."""
+    from rotornav.files import write_text_atomic
+    from rotornav.io.tables import write_csv
+
+    out = Path(out)
+    rows = summarize(records, varied(campaign))
+    cols = {k: np.array([r[k] for r in rows], dtype=object) for k in rows[0]} if rows else {}
+    paths = {"csv": write_csv(out / "summary.csv", cols)} if rows else {}
+    lines = [f"# Campaign: {len(records)} missions", "",
+             "| parameter | value | runs | reached | success (95 % interval) | SLAM RMS median / p90 (cm) | length ratio median / p90 | RTF median |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        lines.append(f"| {r['parameter']} | {r['value']} | {r['runs']} | {r['reached']} | {100 * r['success_rate']:.1f} % "
+                     f"({100 * r['success_low']:.1f} to {100 * r['success_high']:.1f}) | {100 * r['slam_rms_median_m']:.2f} / "
+                     f"{100 * r['slam_rms_p90_m']:.2f} | {r['length_ratio_median']:.3f} / {r['length_ratio_p90']:.3f} | "
+                     f"{r['real_time_factor_median']:.1f} |")
+    outcomes = Counter(r["outcome"] for r in records)
+    lines += ["", "Outcomes: " + ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items()))]
+    failed = [r for r in records if r["status"] == "failed"]
+    if failed:
+        lines += ["", "Failed missions:"] + [f"- {r['world']} world seed {r['world_seed']} seed {r['seed']} {r['set']}: {r['error']}" for r in failed]
+    paths["md"] = write_text_atomic(out / "summary.md", "\n".join(lines) + "\n")
+    from rotornav.viz.campaign_plot import plot_errors_distribution, plot_success
+
+    paths["success"] = plot_success(rows, out / "success.png")
+    paths["errors"] = plot_errors_distribution(records, varied(campaign)[0], out / "errors.png")
+    return paths
+
+
+def comparable(record: dict) -> dict:
+    """A record without what depends on the machine (wall times, time shares)."""
+    r = {k: v for k, v in record.items() if k != "wall_time_s"}
+    if r.get("metrics"):
+        r["metrics"] = {k: v for k, v in r["metrics"].items() if k not in TIMING_FIELDS}
+    return r
+
+
+__all__ = ["Campaign", "CampaignError", "comparable", "parse_sets", "parse_values", "read_results", "run_campaign",
+           "run_one", "summarize", "wilson", "write_summary"]

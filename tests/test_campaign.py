@@ -1,0 +1,133 @@
+"""Campaigns: many small missions locally and on a local Ray, resumed after a stop, with
+failures recorded and the rest run."""
+
+import json
+import math
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from rotornav.campaign import (Campaign, CampaignError, comparable, read_results, run_campaign, summarize, varied,
+                               wilson, write_summary)
+
+# Tiny missions: the dead-end worlds flown for 3 s (a timeout each), about 0.2 s of wall time.
+TINY = {"mission.max_time_s": [3.0]}
+
+
+def tiny(**extra) -> Campaign:
+    sets = dict(TINY)
+    sets.update(extra.pop("sets", {}))
+    return Campaign(["dead-end"], [0, 1], [0, 1], sets, **extra)
+
+
+def test_wilson_interval_against_the_formula():
+    # 7 of 10 at 95 %: the textbook Wilson interval is 0.3968 to 0.8922.
+    lo, hi = wilson(7, 10)
+    assert lo == pytest.approx(0.3968, abs=1e-4) and hi == pytest.approx(0.8922, abs=1e-4)
+    assert wilson(0, 5)[0] == 0.0 and wilson(5, 5)[1] == 1.0
+
+
+def test_local_campaign_writes_results_and_summary(tmp_path):
+    c = tiny(sets={"mission.wind_sigma_mps": [0.0, 0.2]})
+    records = run_campaign(c, tmp_path, "local", workers=2)
+    assert len(records) == 8 and all(r["status"] == "done" for r in records)
+    assert len(read_results(tmp_path / "results.jsonl")) == 8
+    # The product of what varies, each run once, seeds and settings as asked.
+    keys = {(r["world_seed"], r["seed"], r["set"]["mission.wind_sigma_mps"]) for r in records}
+    assert keys == {(w, s, v) for w in (0, 1) for s in (0, 1) for v in (0.0, 0.2)}
+    paths = write_summary(records, c, tmp_path)
+    assert {p.name for p in paths.values()} == {"summary.csv", "summary.md", "success.png", "errors.png"}
+    rows = summarize(records, varied(c))
+    assert {r["parameter"] for r in rows} == {"world_seed", "seed", "mission.wind_sigma_mps"}
+    assert all(r["runs"] == 4 for r in rows)
+    assert "mission.wind_sigma_mps" in (tmp_path / "summary.md").read_text()
+    # One worker gives the same missions as two.
+    one = run_campaign(c, tmp_path / "one", "local", workers=1)
+    assert sorted(map(json.dumps, map(comparable, one))) == sorted(map(json.dumps, map(comparable, records)))
+
+
+def test_a_failing_mission_is_recorded_and_the_rest_run(tmp_path):
+    # 3 Hz does not divide the 10 Hz command rate: the mission raises; 5 Hz flies.
+    c = tiny(sets={"mission.slam_rate_hz": [3.0, 5.0]})
+    records = run_campaign(c, tmp_path, "local", workers=2)
+    failed = [r for r in records if r["status"] == "failed"]
+    assert len(failed) == 4 and all(r["set"]["mission.slam_rate_hz"] == 3.0 for r in failed)
+    assert all("slam_rate_hz" in r["error"] for r in failed)
+    assert sum(r["status"] == "done" for r in records) == 4
+
+
+def test_a_mission_past_its_time_limit_is_failed(tmp_path):
+    records = run_campaign(tiny(time_limit_s=0.05), tmp_path, "local", workers=1)
+    assert all(r["status"] == "failed" and "time limit of 0.05 s" in r["error"] for r in records)
+
+
+def test_resume_after_a_stop_ends_as_an_uninterrupted_campaign(tmp_path):
+    whole = run_campaign(tiny(), tmp_path / "whole", "local", workers=2)
+
+    def stop_after_two(done, total, counts):
+        if done == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_campaign(tiny(), tmp_path / "cut", "local", workers=2, progress=stop_after_two)
+    kept = read_results(tmp_path / "cut" / "results.jsonl")
+    assert len(kept) == 2  # what finished is on disk
+    with open(tmp_path / "cut" / "results.jsonl", "a") as f:
+        f.write('{"id": "half a line')  # a write cut short by the stop
+    resumed = run_campaign(tiny(), tmp_path / "cut", "local", workers=2)
+    assert len(resumed) == 4
+    assert sorted(map(json.dumps, map(comparable, resumed))) == sorted(map(json.dumps, map(comparable, whole)))
+    assert len(read_results(tmp_path / "cut" / "results.jsonl")) == 4  # nothing ran twice
+
+
+def test_sigint_keeps_finished_results(tmp_path):
+    # Forty missions of 10 s of flight (about 0.4 s each): SIGINT after the second.
+    out = tmp_path / "c"
+    cmd = [sys.executable, "-m", "rotornav.cli", "campaign", "--out", str(out), "--worlds", "dead-end",
+           "--world-seeds", "0..9", "--seeds", "0..3", "--set", "mission.max_time_s=10", "--workers", "2"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    results = out / "results.jsonl"
+    deadline = time.time() + 60
+    while time.time() < deadline and (not results.exists() or len(read_results(results)) < 2):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    kept = read_results(results)
+    assert proc.returncode == 130 and "run the same command to resume" in err
+    assert 2 <= len(kept) < 40
+    assert len({r["id"] for r in kept}) == len(kept)
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    again = read_results(results)
+    assert len(again) == 40 and {r["id"] for r in kept} <= {r["id"] for r in again}
+
+
+def test_bad_settings_are_refused_before_anything_runs(tmp_path):
+    with pytest.raises(CampaignError, match="unknown setting 'mission.nope'"):
+        run_campaign(tiny(sets={"mission.nope": [1]}), tmp_path / "a")
+    with pytest.raises(CampaignError, match="mission.wind_sigma_mps = -1"):
+        run_campaign(tiny(sets={"mission.wind_sigma_mps": [0.1, -1]}), tmp_path / "b")
+    with pytest.raises(CampaignError, match="is neither a kind"):
+        run_campaign(Campaign(["castle"], [0], [0]), tmp_path / "c")
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
+def test_campaign_file(tmp_path):
+    (tmp_path / "c.yaml").write_text("worlds: [dead-end]\nworld_seeds: 0..1\nseeds: [0]\nset:\n  mission.max_time_s: [3.0]\n")
+    c = Campaign.from_file(tmp_path / "c.yaml")
+    assert c.world_seeds == [0, 1] and c.seeds == [0] and c.sets == {"mission.max_time_s": [3.0]}
+    (tmp_path / "bad.yaml").write_text("worlds: [dead-end]\nrepeats: 3\n")
+    with pytest.raises(CampaignError, match="unknown campaign field"):
+        Campaign.from_file(tmp_path / "bad.yaml")
+
+
+def test_ray_gives_the_same_missions_as_local(tmp_path):
+    pytest.importorskip("ray", reason="Ray is the cluster extra: pip install 'rotornav[cluster]'")
+    local = run_campaign(tiny(), tmp_path / "local", "local", workers=2)
+    on_ray = run_campaign(tiny(), tmp_path / "ray", "ray")
+    assert sorted(map(json.dumps, map(comparable, on_ray))) == sorted(map(json.dumps, map(comparable, local)))
+    assert not math.isnan(summarize(on_ray, ["world_seed"])[0]["success_rate"])
+
