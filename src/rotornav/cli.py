@@ -580,9 +580,17 @@ def campaign(
         _fail(str(error))
     typer.echo(f"campaign  {total} missions on {engine}" + (f" ({workers} workers)" if engine == "local" and workers else ""))
 
+    import sys
+
+    tty = sys.stderr.isatty()
+
     def progress(done: int, total: int, counts) -> None:
+        # A bar that fills, with the counts by outcome; on a terminal it redraws in place.
+        filled = round(30 * done / total)
         tally = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
-        typer.echo(f"[{done}/{total}] {tally}", err=True)
+        line = f"[{'#' * filled}{'.' * (30 - filled)}] {done}/{total}  {tally}"
+        sys.stderr.write(("\r" + line + ("\n" if done == total else "")) if tty else line + "\n")
+        sys.stderr.flush()
 
     try:
         records = run_campaign(spec, out, engine, workers, address, progress)

@@ -18,7 +18,8 @@ def plot_success(rows: list[dict], path: str | Path) -> Path:
     """success.png: one panel per varied parameter, success rate per value with the Wilson
     95 % interval as error bars."""
     parameters = list(dict.fromkeys(r["parameter"] for r in rows)) or ["(none)"]
-    fig, axes = plt.subplots(len(parameters), 1, figsize=(9, 3.2 * len(parameters)), squeeze=False)
+    fig, axes = plt.subplots(len(parameters), 1, figsize=(9, 3.4 * len(parameters)), squeeze=False)
+    fig.subplots_adjust(hspace=0.55)
     for ax, parameter in zip(axes[:, 0], parameters):
         group = [r for r in rows if r["parameter"] == parameter]
         labels = [str(r["value"]) for r in group]
