@@ -110,6 +110,8 @@ def test_bad_settings_are_refused_before_anything_runs(tmp_path):
         run_campaign(tiny(sets={"mission.nope": [1]}), tmp_path / "a")
     with pytest.raises(CampaignError, match="mission.wind_sigma_mps = -1"):
         run_campaign(tiny(sets={"mission.wind_sigma_mps": [0.1, -1]}), tmp_path / "b")
+    with pytest.raises(CampaignError, match="must be a whole multiple of grid.cell_m"):  # settings that clash
+        run_campaign(tiny(sets={"grid.cell_m": [0.03]}), tmp_path / "d")
     with pytest.raises(CampaignError, match="is neither a kind"):
         run_campaign(Campaign(["castle"], [0], [0]), tmp_path / "c")
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()

@@ -403,7 +403,10 @@ def write_summary(records: list[dict], campaign: Campaign, out: str | Path) -> d
     lines += ["", "Outcomes: " + ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items()))]
     failed = [r for r in records if r["status"] == "failed"]
     if failed:
-        lines += ["", "Failed missions:"] + [f"- {r['world']} world seed {r['world_seed']} seed {r['seed']} {r['set']}: {r['error']}" for r in failed]
+        lines += ["", "Failed missions, by error:"]
+        for error, n in Counter(r["error"] for r in failed).most_common():
+            first = next(r for r in failed if r["error"] == error)
+            lines.append(f"- {n} x {error} (e.g. {first['world']} world seed {first['world_seed']} seed {first['seed']} {first['set']})")
     paths["md"] = write_text_atomic(out / "summary.md", "\n".join(lines) + "\n")
     from rotornav.viz.campaign_plot import plot_errors_distribution, plot_success
 

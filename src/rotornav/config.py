@@ -311,6 +311,14 @@ class Settings(_Settings):
     mission: MissionSettings = Field(default_factory=MissionSettings)
     world: WorldSettings = Field(default_factory=WorldSettings)
 
+    @model_validator(mode="after")
+    def _check_together(self) -> Settings:
+        ratio = self.planner.astar_cell_m / self.grid.cell_m
+        if abs(ratio - round(ratio)) > 1e-6:
+            raise ValueError(f"planner.astar_cell_m ({self.planner.astar_cell_m}) must be a whole multiple of "
+                             f"grid.cell_m ({self.grid.cell_m})")
+        return self
+
     def to_yaml(self, comments: bool = True) -> str:
         """The settings as YAML, each value followed by its description when ``comments``."""
         if not comments:
