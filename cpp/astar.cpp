@@ -126,6 +126,7 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
   };
   std::vector<double> g(n, std::numeric_limits<double>::infinity());
   std::vector<std::int32_t> parent(n, -1);
+  std::vector<double> hcache(jump ? 0 : n);  // read only where g is finite: no fill needed
   // 16-byte open-list entries: f, g (as float, only to break ties towards the deeper
   // node) and the cell. Smallest f first.
   struct Node {
@@ -186,7 +187,6 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
     state[u] = 2;
     ++out.expanded;
     if (u == t) break;
-    const int ur = u / W - 1, uc = u % W - 1;
     const double gu = g[u];
     for (int k = 0; k < 8; ++k) {
       const std::int32_t v = u + step[k];
@@ -197,9 +197,11 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
         ng = gu + kSqrt2;
       }
       if (ng < g[v]) {
+        // The heuristic of a cell once, when it is first reached (g was infinite).
+        if (!std::isfinite(g[v])) hcache[v] = h(v / W - 1, v % W - 1);
         g[v] = ng;
         parent[v] = u;
-        push({ng + h(ur + dr[k], uc + dc[k]), static_cast<float>(ng), v});
+        push({ng + hcache[v], static_cast<float>(ng), v});
       }
     }
   }

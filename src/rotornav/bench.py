@@ -139,8 +139,8 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
         "grid_integrate_ms": lambda i: grid.integrate(scans[i % n], poses[i % n]),
         # One SLAM update: matching (coarse start, pattern search, re-casts) and the map update.
         "slam_update_ms": lambda i: slam.update(fresh[i % n], poses[i % n].compose(offsets[i % n])),
-        # A* (the planner's default: jump point search) on a 60 x 60 coarse grid (random
-        # obstacles, 25 %) between far corners.
+        # A* as the planner runs it (plain by default; planner.jump_points: jump point search)
+        # on a 60 x 60 coarse grid (random obstacles, 25 %) between far corners.
         "astar_replan_ms": lambda i: astar(maze60[i % len(maze60)], (0, 0), (59, 59), planner.heuristic, planner.jump_points),
         # One evaluation of the potential field's forces on the lap's 10 mm grid.
         "field_step_ms": lambda i: field.force(grid, poses[i % n], world.goal),

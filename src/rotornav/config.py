@@ -128,7 +128,7 @@ class PlannerSettings(_Settings):
     astar_cell_m: float = Field(0.1, gt=0, le=5, description="A* cell, m (paper: 0.5; at 0.5 the inflated walls close the 0.9 m doors the Blade SR's rotor fits through); a multiple of the SLAM cell")
     obstacle_hits: int = Field(2, ge=1, le=65535, description="for A*, a SLAM cell is an obstacle once hit this often: far, noisy hits seldom land twice in one cell, so they do not close a door, while the walls nearby are hit again and again")
     heuristic: Literal["euclidean", "octile"] = Field("euclidean", description="A* heuristic")
-    jump_points: bool = Field(True, description="A* by jump point search: the same optimal paths from far fewer expansions; false: plain A*")
+    jump_points: bool = Field(False, description="A* by jump point search: paths of the same optimal length from far fewer expansions, but of another shape (diagonal first, hugging walls), which in offices makes the exploration replan and detour; false (the default): plain A*")
     inflation_margin_m: float = Field(0.05, ge=0, le=5, description="obstacles are inflated by the vehicle's radius plus this, m; with no path so, by the radius alone")
     unknown_padding_m: float = Field(3.0, ge=0, le=100, description="the A* grid reaches this far past the known map, start and goal; unknown cells are free, m")
     goal_tolerance_m: float = Field(0.3, gt=0, le=10, description="the goal counts as reached this close, m")
