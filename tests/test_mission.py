@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from rotornav.config import Settings
+from rotornav.control.reference import REGIMES
 from rotornav.geometry import Pose2
 from rotornav.mission import OUTCOMES, TIMING_FIELDS, fly_mission
 from rotornav.world import World, generate
@@ -40,6 +41,7 @@ def test_small_world_is_reached_without_collision(flight):
     # The telemetry ends at the goal (within the planner's tolerance of 0.3 m).
     T = flight.telemetry
     assert math.hypot(T["x"][-1] - 7.0, T["y"][-1] - 3.0) <= 0.35
+    assert set(T["regime"]) <= set(REGIMES)
     assert np.allclose(np.diff(T["t"]), 0.1)
 
 

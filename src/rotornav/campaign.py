@@ -24,10 +24,17 @@ from typing import Any
 import numpy as np
 import yaml
 
-from rotornav.config import WORLD_KINDS, ConfigError, Settings, load_settings, merged, settings_from_dict
-
-# Summary fields a mission reports that depend on the machine, not on the flight.
-TIMING_FIELDS = ("wall_time_s", "real_time_factor", "time_share", "time_s")
+from rotornav.config import (
+    WORLD_KINDS,
+    ConfigError,
+    Settings,
+    load_settings,
+    merged,
+    settings_from_dict,
+)
+from rotornav.mission import (
+    TIMING_FIELDS,  # summary fields that depend on the machine, not the flight
+)
 
 
 class CampaignError(ValueError):

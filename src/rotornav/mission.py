@@ -157,10 +157,9 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
         optimal = math.nan
 
     t0 = time.perf_counter()
-    seed_estimate = slam.update(sim.scan(), start)  # (IV) at t = 0: the known start seeds the map
+    slam.update(sim.scan(), start)  # (IV) at t = 0: the known start seeds the map
     timers["slam"] += time.perf_counter() - t0
     slam_t, slam_est, slam_true, slam_ok = [0.0], [(start.x, start.y, start.psi)], [(start.x, start.y, start.psi)], [True]
-    _ = seed_estimate
 
     command = ivs.trim.controls.copy()
     reference = ref_.hover(0.0, dt, (start.x, start.y), start.psi, m.altitude_m, duration_s=0.0)
