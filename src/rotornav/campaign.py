@@ -246,7 +246,8 @@ def run_campaign(campaign: Campaign, out: str | Path, engine: str = "local", wor
     results_path = out / "results.jsonl"
     done = {r["id"]: r for r in read_results(results_path)}
     todo = [r for r in runs if r["id"] not in done]
-    counts = Counter(r["outcome"] for r in done.values() if r["id"] in {x["id"] for x in runs})
+    wanted = {r["id"] for r in runs}
+    counts = Counter(r["outcome"] for r in done.values() if r["id"] in wanted)
     total, finished = len(runs), len(runs) - len(todo)
     append = _Appender(results_path)
     from concurrent.futures.process import BrokenProcessPool

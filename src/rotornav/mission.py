@@ -29,7 +29,7 @@ from rotornav.planning.field import path_clear
 from rotornav.planning.planner import PathPlanner, Plan, optimal_length
 from rotornav.sim.simulator import Simulator
 from rotornav.slam.slam import Slam
-from rotornav.vehicle.model import position
+from rotornav.vehicle.model import heading, position, velocity
 
 OUTCOMES: tuple[str, ...] = ("reached", "collision", "unreachable", "timeout", "lost")
 TIMING_FIELDS: tuple[str, ...] = ("wall_time_s", "real_time_factor", "time_share", "time_s")
@@ -199,8 +199,10 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
         if not recovering and (replan_now or due or settled):
             plan = planner.step(slam.grid, pose, goal, speed)
             replan_now, next_plan_t, last_plan_t = False, t + 1.0 / m.planner_rate_hz, t
-            if not snapshots or plan.status != "flying" or t - snapshots[-1].time_s >= 5.0:
+            if not snapshots or plan.status != "flying" or t - snapshots[-1].time_s >= 10.0:
+                t_snap = time.perf_counter()  # the figure's record, not the planner's work
                 snapshots.append(_snapshot(t, slam.grid, plan, true_track, est_track))
+                t_plan += time.perf_counter() - t_snap
             if plan.status in ("reached", "unreachable"):
                 outcome, reason = plan.status, plan.reason
                 if plan.status == "unreachable":
@@ -317,8 +319,6 @@ TELEMETRY_COLUMNS: tuple[str, ...] = (
 
 
 def _row(t, sim: Simulator, est: OnboardEstimate, command, done, regime: str, matched, world, radius: float) -> tuple:
-    from rotornav.vehicle.model import heading, velocity
-
     s = sim.state
     p, v = position(s), velocity(s)
     pe, ve = position(est.state), est.velocity
