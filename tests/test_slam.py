@@ -132,3 +132,21 @@ def test_matcher_settings_are_validated():
         MatcherSettings(gate=-1)
     with pytest.raises(ValueError, match="norm"):
         MatcherSettings(norm="l3")
+
+
+def test_innovation_gate_rejects_a_match_far_from_the_guess():
+    # A guess 0.15 m off the truth: the match moves the pose back to within 1 cm of it, unless
+    # the gate allows only 0.05 m of correction: then it is no match and the map is untouched.
+    world = generate("office", 3)
+    truth = Pose2(world.start.x + 0.3, world.start.y + 0.5, 1.2)
+    guess = Pose2(truth.x + 0.15, truth.y, truth.psi)
+    for gate, matched in ((None, True), (0.05, False)):
+        slam = Slam()
+        slam.update(LASER.scan(world, truth), truth)  # the known start seeds the map
+        hits = int(slam.grid.counts()[0].sum())
+        e = slam.update(LASER.scan(world, truth), guess, max_shift_m=gate)
+        assert e.matched is matched
+        if matched:
+            assert math.hypot(e.pose.x - truth.x, e.pose.y - truth.y) < 0.01
+        else:
+            assert e.pose == guess and not e.map_updated and int(slam.grid.counts()[0].sum()) == hits

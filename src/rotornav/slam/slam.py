@@ -89,8 +89,10 @@ class Slam:
         d = self._last_key.between(pose)
         return math.hypot(d.x, d.y) >= s.key_distance_m or abs(math.degrees(d.psi)) >= s.key_angle_deg
 
-    def update(self, scan: LaserScan, guess: Pose2) -> Estimate:
-        """One step of Algorithm 1 and the map update; returns the estimate."""
+    def update(self, scan: LaserScan, guess: Pose2, max_shift_m: float | None = None) -> Estimate:
+        """One step of Algorithm 1 and the map update; returns the estimate. With
+        ``max_shift_m``, a match that moves the pose farther than that from the guess is no
+        match (an innovation gate, for guesses known to be good: a predicted pose)."""
         t0 = time.perf_counter()
         s = self.settings
         match = None
@@ -104,6 +106,7 @@ class Slam:
                 and match.inlier_error <= s.max_error
                 and match.inlier_fraction >= s.min_inlier_fraction
                 and match.inliers >= s.min_inliers
+                and (max_shift_m is None or math.hypot(match.pose.x - guess.x, match.pose.y - guess.y) <= max_shift_m)
             )
             pose = match.pose if matched else guess  # a bad match says nothing better than the guess
             error, fraction, points, iterations = match.inlier_error, match.inlier_fraction, match.points, match.iterations
