@@ -278,6 +278,7 @@ class MissionSettings(_Settings):
     max_time_s: float = Field(300.0, gt=0, le=1e5, description="the flight ends as a timeout after this, s")
     altitude_m: float = Field(1.0, gt=0, le=100, description="flight height above the floor, m")
     innovation_gate_m: float = Field(0.25, ge=0, le=10, description="> 0: a SLAM match farther than this from the onboard prediction is no match (and stays out of the map): a predicted pose is a few cm off, a wrong match along a warehouse aisle metres (measured: 70 cm RMS without the gate, 4 cm with it), m; 0: none")
+    innovation_gate_growth_mps: float = Field(1.0, ge=0, le=100, description="... widened by this for every second since the last accepted match, so that a drifted prediction can be caught again, m/s")
     safety_margin_m: float = Field(0.08, ge=0, le=1, description="the planner plans for the rotor's radius plus this: room for the tracking and SLAM errors, m")
     blend_s: float = Field(1.0, gt=0, le=10, description="the smoothing polynomial takes the velocity and heading from the estimate to the plan's over this, s")
     stop_decel_mps2: float = Field(2.0, gt=0, le=10, description="deceleration of the transition to hover, m/s^2; the flight is never faster than stopping at the end of the plan allows")

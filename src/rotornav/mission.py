@@ -259,7 +259,8 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
             t_slam = time.perf_counter()
             scan = sim.scan()
             guess = est.pose
-            estimate = slam.update(scan, guess, m.innovation_gate_m if m.innovation_gate_m > 0 else None)
+            gate = m.innovation_gate_m + m.innovation_gate_growth_mps * (t + dt - last_match_t)
+            estimate = slam.update(scan, guess, gate if m.innovation_gate_m > 0 else None)
             timers["slam"] += time.perf_counter() - t_slam
             matched = estimate.matched
             slam_t.append(t + dt)
