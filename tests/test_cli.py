@@ -279,3 +279,31 @@ def test_fly_refuses_endpoints_in_walls_before_flying(tmp_path):
     r = runner.invoke(app, ["fly", "--start", "2,2,north"])
     assert r.exit_code == 2 and "x,y,psi_deg" in r.output
     assert not (tmp_path / "x").exists()
+
+
+def test_fly_animates(tmp_path):
+    import shutil
+
+    out = tmp_path / "anim"
+    r = runner.invoke(app, ["fly", "--world", "dead-end", "--world-seed", "2", "--animate", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    if shutil.which("ffmpeg"):
+        assert (out / "flight.mp4").stat().st_size > 10000
+    else:
+        gif = Image.open(out / "flight.gif")
+        assert gif.n_frames > 10  # one frame a second of a flight of about 20 s
+
+
+def test_animation_writes_mp4_with_ffmpeg(tmp_path):
+    import shutil
+
+    if not shutil.which("ffmpeg"):
+        pytest.skip("ffmpeg is not on the PATH: rotornav fly --animate writes a GIF instead")
+    from rotornav.mission import fly_mission
+    from rotornav.viz import animate_flight
+    from rotornav.world import generate
+
+    world = generate("dead-end", 2)
+    result = fly_mission(world, world.start, world.goal, seed=0)
+    path = animate_flight(world, result, tmp_path / "f.mp4", 0.276)
+    assert path.read_bytes()[4:8] == b"ftyp"  # an MP4 container

@@ -473,7 +473,7 @@ def fly(
     start: Optional[str] = typer.Option(None, "--start", help="Start x,y or x,y,psi_deg (m, deg) [the world's default; without a heading it faces the goal].", rich_help_panel="World"),
     goal: Optional[str] = typer.Option(None, "--goal", help="Goal x,y in m [the world's default].", rich_help_panel="World"),
     seed: int = typer.Option(0, "--seed", min=0, help="Seed of every random draw of the flight (laser noise, gusts, command noise).", rich_help_panel="Flight"),
-    animate: bool = typer.Option(False, "--animate", help="Also write flight.gif.", rich_help_panel="Output"),
+    animate: bool = typer.Option(False, "--animate", help="Also write flight.mp4 where ffmpeg is present, else flight.gif.", rich_help_panel="Output"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (mission.* for rates, regimes and disturbances).", rich_help_panel="Settings"),
 ) -> None:
@@ -482,8 +482,8 @@ def fly(
     SLAM on the laser alone, A* and the potential field, inverse simulation at 10 Hz, the
     disturbed nonlinear helicopter. Writes summary.json, true.tum, estimated.tum,
     telemetry.csv, the SLAM map (map.yaml, map.pgm), the true world (world.yaml,
-    world.pgm), config.yaml and the figures flight.png, commands.png, errors.png (and
-    flight.gif with --animate). Exit status 1 unless the goal is reached or proved
+    world.pgm), config.yaml and the figures flight.png, commands.png, errors.png (and, with
+    --animate, flight.mp4 where ffmpeg is present, else flight.gif). Exit status 1 unless the goal is reached or proved
     unreachable.
     """
     import sys
@@ -529,8 +529,11 @@ def fly(
     written = ["summary.json", "true.tum", "estimated.tum", "telemetry.csv", "map.yaml", "map.pgm", "world.yaml",
                "world.pgm", "config.yaml", "flight.png", "commands.png", "errors.png"]
     if animate:
-        animate_flight(w, result, folder / "flight.gif", radius)
-        written.append("flight.gif")
+        import shutil
+
+        name = "flight.mp4" if shutil.which("ffmpeg") else "flight.gif"  # mp4 where ffmpeg is present
+        animate_flight(w, result, folder / name, radius)
+        written.append(name)
     s = summary
     share = ", ".join(f"{k} {100 * v:.0f} %" for k, v in s["time_share"].items())
     typer.echo(f"outcome   {s['outcome']}: {s['reason']}")

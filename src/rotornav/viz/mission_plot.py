@@ -104,9 +104,9 @@ def plot_errors(result, path: str | Path) -> Path:
 
 
 def animate_flight(world, result, path: str | Path, radius_m: float, fps: int = 10) -> Path:
-    """flight.gif: the true and estimated trajectories growing over the final map, one frame
-    a second of flight."""
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    """The true and estimated trajectories growing over the final map, one frame a second
+    of flight: an MP4 where ``path`` ends in .mp4 (needs ffmpeg), else a GIF (Pillow)."""
+    from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 
     from rotornav.files import write_bytes_atomic
 
@@ -128,8 +128,9 @@ def animate_flight(world, result, path: str | Path, radius_m: float, fps: int = 
         return true_line, est_line, disc
 
     anim = FuncAnimation(fig, draw, frames=frames, blit=False)
-    tmp = Path(path).with_suffix(".tmp.gif")
-    anim.save(tmp, writer=PillowWriter(fps=fps))
+    mp4 = Path(path).suffix == ".mp4"
+    tmp = Path(path).with_suffix(".tmp.mp4" if mp4 else ".tmp.gif")
+    anim.save(tmp, writer=FFMpegWriter(fps=fps) if mp4 else PillowWriter(fps=fps))
     plt.close(fig)
     data = tmp.read_bytes()
     tmp.unlink()
