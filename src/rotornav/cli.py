@@ -614,7 +614,7 @@ def bench(
     runs: int = typer.Option(500, "--runs", min=1, help="Timed calls per figure (the median is reported)."),
     only: Optional[list[str]] = typer.Option(None, "--only", help="Run only this figure (repeatable)."),
 ) -> None:
-    """Time the hot paths (laser scan, virtual scan, grid update) and report medians in ms."""
+    """Time the hot paths (laser, grid, SLAM, A*, field, inverse simulation, helicopter): medians in ms."""
     from rotornav import bench as benchmarks
 
     try:
