@@ -120,13 +120,14 @@ class Campaign:
                 raise CampaignError(f"world {w!r} is neither a kind ({', '.join(WORLD_KINDS)}) nor an existing map file")
         base = load_settings(self.config).model_dump() if self.config else Settings().model_dump()
         keys = list(self.sets)
+        for k in keys:  # refuse a bad name, then a bad value, before anything runs
+            if not _has_key(base, k):
+                raise CampaignError(f"unknown setting {k!r} in --set (see rotornav config for the names)")
         combos = list(itertools.product(*(self.sets[k] for k in keys))) or [()]
-        for combo in combos:  # refuse a bad name or value before anything runs
+        for combo in combos:
             data = base
             for k, v in zip(keys, combo):
                 data = merged(data, _nested(k, v))
-                if not _has_key(base, k):
-                    raise CampaignError(f"unknown setting {k!r} in --set (see rotornav config for the names)")
             try:
                 settings_from_dict(data, "--set")
             except ConfigError as error:

@@ -116,14 +116,9 @@ class MissionResult:
 
 
 def _snapshot(t: float, grid, plan: Plan, true_xy, est_xy, cell_m: float = 0.05) -> Snapshot:
-    counts, x0, y0 = grid.counts()
-    f = max(1, round(cell_m / grid.cell_m))
-    rows, cols = counts.shape
-    padded = np.zeros((-(-rows // f) * f, -(-cols // f) * f), dtype=counts.dtype)
-    padded[:rows, :cols] = counts
-    pooled = padded.reshape(padded.shape[0] // f, f, padded.shape[1] // f, f).max(axis=(1, 3))
+    pooled, x0, y0, cell = grid.pooled_counts(cell_m)
     field_xy = plan.field.states[:, :2].copy() if plan.field is not None else np.zeros((0, 2))
-    return Snapshot(t, pooled, x0, y0, grid.cell_m * f, plan.waypoints.copy(), field_xy, np.array(true_xy),
+    return Snapshot(t, pooled, x0, y0, cell, plan.waypoints.copy(), field_xy, np.array(true_xy),
                     np.array(est_xy), plan.status)
 
 

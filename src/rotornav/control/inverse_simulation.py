@@ -21,6 +21,7 @@ import numpy as np
 
 from rotornav import _core
 from rotornav.config import CONTROL_NAMES, ControlSettings, VehicleSettings
+from rotornav.control.limiter import Limiter
 from rotornav.geometry import wrap_angle
 from rotornav.vehicle.linearize import LinearModel, linearize
 from rotornav.vehicle.model import Helicopter, flip_frame
@@ -56,8 +57,8 @@ class InverseSimulation:
         self._cores = [m.core(aero_only=s.model == "linear-aero") for m in self.linears] if s.model != "nonlinear" else []
         self.trim, self.linear = self.trims[0], self.linears[0]
         self._linear_core = self._cores[0] if self._cores else None
-        self.low = np.radians([s.limits_deg[n][0] for n in CONTROL_NAMES])
-        self.high = np.radians([s.limits_deg[n][1] for n in CONTROL_NAMES])
+        limits = Limiter(s)  # the same control ranges the limiter filter holds the vehicle to
+        self.low, self.high = limits.low, limits.high
         self._core_settings = _core.IsSettings()
         cs = self._core_settings
         cs.step_s, cs.substeps = s.step_s * s.horizon_steps, s.substeps * s.horizon_steps

@@ -18,17 +18,11 @@ def draw_grid(ax, grid, resolution_m: float | None = None) -> None:
     """The cells at or over the grid's threshold, darker with more hits (log scale)."""
     if grid.empty:
         return
-    res = resolution_m or max(grid.cell_m, 0.05)
-    factor = max(1, round(res / grid.cell_m))
-    counts, x0, y0 = grid.counts()
-    rows, cols = counts.shape
-    # Max-pool to the drawing resolution so thin walls stay visible.
-    pr, pc = -(-rows // factor) * factor, -(-cols // factor) * factor
-    padded = np.zeros((pr, pc), dtype=counts.dtype)
-    padded[:rows, :cols] = counts
-    pooled = padded.reshape(pr // factor, factor, pc // factor, factor).max(axis=(1, 3)).astype(float)
+    # Max-pooled to the drawing resolution so thin walls stay visible.
+    pooled, x0, y0, cell = grid.pooled_counts(resolution_m or max(grid.cell_m, 0.05))
+    pooled = pooled.astype(float)
     shown = np.where(pooled >= grid.hit_threshold, np.log1p(pooled), np.nan)
-    extent = (x0, x0 + pc * grid.cell_m, y0, y0 + pr * grid.cell_m)
+    extent = (x0, x0 + pooled.shape[1] * cell, y0, y0 + pooled.shape[0] * cell)
     ax.imshow(shown, origin="lower", extent=extent, cmap="Greys", vmin=0, vmax=np.nanmax(shown) if np.isfinite(shown).any() else 1,
               interpolation="nearest")
 
