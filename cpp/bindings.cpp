@@ -214,6 +214,10 @@ NB_MODULE(_core, m) {
       .def_rw("coarse_max_range_m", &MatchSettings::coarse_max_range_m)
       .def_rw("coarse_stride", &MatchSettings::coarse_stride)
       .def_rw("coarse_candidates", &MatchSettings::coarse_candidates)
+      .def_rw("coarse_prior_xy", &MatchSettings::coarse_prior_xy)
+      .def_rw("coarse_prior_psi", &MatchSettings::coarse_prior_psi)
+      .def_rw("refine_radius_xy_m", &MatchSettings::refine_radius_xy_m)
+      .def_rw("refine_radius_psi_rad", &MatchSettings::refine_radius_psi_rad)
       .def_rw("coarse_skip_error", &MatchSettings::coarse_skip_error)
       ;
 
@@ -234,13 +238,15 @@ NB_MODULE(_core, m) {
 
   nb::class_<LikelihoodField>(m, "LikelihoodField")
       .def(nb::init<>())
-      .def("build", &LikelihoodField::build, "grid"_a, "cx"_a, "cy"_a, "reach_m"_a, "res_m"_a, "threshold"_a,
+      .def("build", &LikelihoodField::build, "grid"_a, "cx"_a, "cy"_a, "reach_m"_a, "res_m"_a, "threshold"_a, "levels"_a = 0,
            nb::call_guard<nb::gil_scoped_release>())
       .def_prop_ro("empty", &LikelihoodField::empty)
       .def_prop_ro("res_m", &LikelihoodField::res_m)
       .def_prop_ro("center", [](const LikelihoodField& f) { return nb::make_tuple(f.center_x(), f.center_y()); })
       .def_prop_ro("reach_m", &LikelihoodField::reach_m)
       .def("at", &LikelihoodField::at, "i"_a, "j"_a)
+      .def_prop_ro("levels", &LikelihoodField::levels)
+      .def("pooled", &LikelihoodField::pooled, "level"_a, "i"_a, "j"_a)
       .def("cell", [](const LikelihoodField& f, double x, double y) { return nb::make_tuple(f.col(x), f.row(y)); });
 
   m.def("match_scan",

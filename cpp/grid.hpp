@@ -47,6 +47,11 @@ class HitGrid {
   double cast_one(double x, double y, double dx, double dy, double max_range_m,
                   std::uint16_t threshold, double window_m = 0.0, double window_rel = 0.0) const;
 
+  // The cells the tile table spans (every hit lies inside): [ix0, ix1) x [iy0, iy1).
+  void extent(std::int64_t& ix0, std::int64_t& iy0, std::int64_t& ix1, std::int64_t& iy1) const {
+    ix0 = tx0_ * kTile, iy0 = ty0_ * kTile, ix1 = (tx0_ + tnx_) * kTile, iy1 = (ty0_ + tny_) * kTile;
+  }
+
   // Hit counts of the window of nx x ny cells starting at cell (ix0, iy0), row-major with
   // row 0 at iy0 (the lowest y); zero where nothing was seen.
   void window(std::int64_t ix0, std::int64_t iy0, int nx, int ny, std::uint16_t* out) const;

@@ -98,7 +98,22 @@ struct SearchResult {
   int evaluations = 0;
 };
 
-SearchResult pattern_search(const ShiftObjective& f, const double first_step[3], const MatchSettings& s) {
+// The region a refinement may search: within r_xy_m and r_psi_rad of the pose it started
+// from (the coarse start's lattice pose), checked for a shift of the current pass's pose.
+struct TrustRegion {
+  double x0, y0, psi0;  // where the refinement started
+  double px, py, ppsi;  // the pose of the current pass, whose frame the shifts are in
+  double r_xy_m = 0.0, r_psi_rad = 0.0;  // 0: unbounded
+  bool allows(const double shift[3]) const {
+    const double c = std::cos(ppsi), sn = std::sin(ppsi);
+    const double x = px + c * shift[0] - sn * shift[1], y = py + sn * shift[0] + c * shift[1];
+    return (r_xy_m <= 0.0 || std::hypot(x - x0, y - y0) <= r_xy_m) &&
+           (r_psi_rad <= 0.0 || std::abs(std::remainder(ppsi + shift[2] - psi0, 2 * M_PI)) <= r_psi_rad);
+  }
+};
+
+SearchResult pattern_search(const ShiftObjective& f, const double first_step[3], const MatchSettings& s,
+                            const TrustRegion& region) {
   SearchResult r;
   r.best = f(0, 0, 0);
   r.evaluations = 1;
@@ -115,6 +130,7 @@ SearchResult pattern_search(const ShiftObjective& f, const double first_step[3],
       for (int sign : {1, -1}) {
         double c[3] = {r.shift[0], r.shift[1], r.shift[2]};
         c[k] += sign * h[k];
+        if (!region.allows(c)) continue;  // outside the trust region: a failed move
         const Objective o = f(c[0], c[1], c[2]);
         ++r.evaluations;
         if (o.value < r.best.value) {
@@ -144,9 +160,13 @@ struct Candidate {
   double score, x, y, psi;
 };
 
-// Correlative search: every heading and translation on a lattice around the guess, scored
-// on the likelihood field. Returns the best `keep` poses, best first, each at least two
-// lattice steps (in translation or heading) from the ones before it.
+// Correlative search: the best poses of a lattice around the guess (every heading step
+// within the window, every field cell of translation), scored by the mean likelihood of the
+// scan's points less the motion prior, found by branch and bound: a block of 2^h x 2^h
+// translations is bounded by the pooled field of level h, and is split only while its bound
+// beats the poses kept. The result equals scoring every lattice pose (tested). Returns the
+// best `keep` poses, best first, each at least 2.5 lattice steps (in translation or heading)
+// from the ones before it.
 std::vector<Candidate> coarse_start(const LikelihoodField& field, const std::vector<Point>& pts, double gx,
                                     double gy, double gpsi, const MatchSettings& s) {
   const double res = field.res_m();
@@ -155,16 +175,21 @@ std::vector<Candidate> coarse_start(const LikelihoodField& field, const std::vec
     if (std::hypot(pts[i].x, pts[i].y) <= s.coarse_max_range_m) use.push_back(pts[i]);
   }
   if (use.empty()) return {};
-  const int wcells = static_cast<int>(std::ceil(s.coarse_xy_m / res));
+  const int w = static_cast<int>(std::ceil(s.coarse_xy_m / res));
   const int nrot = static_cast<int>(std::ceil(s.coarse_psi_rad / s.coarse_res_psi_rad));
+  int top = 0;
+  while ((1 << top) < 2 * w + 1) ++top;
+  top = std::min(top, field.levels());  // with too few levels, the top blocks are searched whole
   const std::size_t keep = static_cast<std::size_t>(std::max(1, s.coarse_candidates));
+  const double inv_n = 1.0 / static_cast<double>(use.size());
   std::vector<Candidate> best;  // sorted by score, best first
   auto distinct = [&](const Candidate& a, const Candidate& b) {
     return std::hypot(a.x - b.x, a.y - b.y) > 2.5 * res ||
            std::abs(std::remainder(a.psi - b.psi, 2 * M_PI)) > 2.5 * s.coarse_res_psi_rad;
   };
+  auto floor_score = [&]() { return best.size() == keep ? best.back().score : -kInf; };
   auto offer = [&](const Candidate& c) {
-    if (best.size() == keep && c.score <= best.back().score + 1e-9) return;
+    if (c.score <= floor_score() + 1e-9) return;
     for (std::size_t i = 0; i < best.size(); ++i) {
       if (!distinct(c, best[i])) {
         if (c.score <= best[i].score + 1e-9) return;  // a better neighbour is kept already
@@ -177,33 +202,77 @@ std::vector<Candidate> coarse_start(const LikelihoodField& field, const std::vec
                 c);
     if (best.size() > keep) best.pop_back();
   };
-  std::vector<int> ci(use.size()), cj(use.size());
-  // Headings in the order 0, +1, -1, +2, ... steps and translations from the centre out, so
-  // that ties keep the pose nearest the guess.
-  for (int kk = 0; kk <= 2 * nrot; ++kk) {
-    const int k = (kk % 2 == 1) ? (kk + 1) / 2 : -(kk / 2);
+  // The prior's least cost over offsets lo..hi (cells) on one axis.
+  auto near_sq = [&](int lo, int hi) {
+    const int d = lo > 0 ? lo : (hi < 0 ? -hi : 0);
+    return (d * res) * (d * res);
+  };
+  struct Node {
+    int k, level, di, dj;  // heading step, block level, offsets of its lowest corner
+    double bound;
+  };
+  std::vector<std::vector<int>> ci(2 * nrot + 1, std::vector<int>(use.size())), cj = ci;
+  auto bound = [&](const Node& nd) {
+    const std::vector<int>& I = ci[nd.k + nrot];
+    const std::vector<int>& J = cj[nd.k + nrot];
+    double sum = 0.0;
+    for (std::size_t p = 0; p < use.size(); ++p) sum += field.pooled(nd.level, I[p] + nd.di, J[p] + nd.dj);
+    const int hi = (1 << nd.level) - 1;
+    const double dpsi = nd.k * s.coarse_res_psi_rad;
+    return sum * inv_n - s.coarse_prior_xy * (near_sq(nd.di, std::min(nd.di + hi, w)) + near_sq(nd.dj, std::min(nd.dj + hi, w))) -
+           s.coarse_prior_psi * dpsi * dpsi;
+  };
+  // The roots: for every heading, blocks of the top level tiling the window.
+  std::vector<Node> roots;
+  for (int k = -nrot; k <= nrot; ++k) {
     const double psi = gpsi + k * s.coarse_res_psi_rad;
     const double c = std::cos(psi), sn = std::sin(psi);
     for (std::size_t p = 0; p < use.size(); ++p) {
-      ci[p] = field.col(gx + c * use[p].x - sn * use[p].y);
-      cj[p] = field.row(gy + sn * use[p].x + c * use[p].y);
+      ci[k + nrot][p] = field.col(gx + c * use[p].x - sn * use[p].y);
+      cj[k + nrot][p] = field.row(gy + sn * use[p].x + c * use[p].y);
     }
-    for (int ring = 0; ring <= wcells; ++ring)
-      for (int dj = -ring; dj <= ring; ++dj)
-        for (int di = -ring; di <= ring; ++di) {
-          if (std::max(std::abs(di), std::abs(dj)) != ring) continue;
-          double score = 0.0;
-          for (std::size_t p = 0; p < use.size(); ++p) score += field.at(ci[p] + di, cj[p] + dj);
-          offer({score / static_cast<double>(use.size()), gx + di * res, gy + dj * res, psi});
-        }
+    for (int dj = -w; dj <= w; dj += 1 << top)
+      for (int di = -w; di <= w; di += 1 << top) {
+        Node nd{k, top, di, dj, 0.0};
+        nd.bound = bound(nd);
+        roots.push_back(nd);
+      }
+  }
+  std::sort(roots.begin(), roots.end(), [](const Node& a, const Node& b) { return a.bound > b.bound; });
+  std::vector<Node> stack;
+  for (const Node& root : roots) {
+    if (root.bound <= floor_score() + 1e-9) break;  // sorted: no later root can do better
+    stack.assign(1, root);
+    while (!stack.empty()) {
+      const Node nd = stack.back();
+      stack.pop_back();
+      if (nd.bound <= floor_score() + 1e-9) continue;
+      if (nd.level == 0) {  // a lattice pose: its bound is its score
+        offer({nd.bound, gx + nd.di * res, gy + nd.dj * res, std::remainder(gpsi + nd.k * s.coarse_res_psi_rad, 2 * M_PI)});
+        continue;
+      }
+      const int half = 1 << (nd.level - 1);
+      Node kids[4];
+      int n = 0;
+      for (int b = 0; b < 4; ++b) {
+        Node kid{nd.k, nd.level - 1, nd.di + (b & 1) * half, nd.dj + (b >> 1) * half, 0.0};
+        if (kid.di > w || kid.dj > w) continue;
+        kid.bound = bound(kid);
+        kids[n++] = kid;
+      }
+      std::sort(kids, kids + n, [](const Node& a, const Node& b) { return a.bound < b.bound; });
+      for (int b = 0; b < n; ++b) stack.push_back(kids[b]);  // best on top: searched first
+    }
   }
   return best;
 }
 
 // The pattern search with its re-casts from one start pose (steps 3 to 10 of Algorithm 1).
 MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, std::size_t n, double angle_min,
-                   double increment, double x, double y, double psi, const MatchSettings& s) {
+                   double increment, double x, double y, double psi, const MatchSettings& s, bool bounded) {
   MatchResult out;
+  TrustRegion region{x, y, psi, x, y, psi};
+  if (bounded) region.r_xy_m = s.refine_radius_xy_m, region.r_psi_rad = s.refine_radius_psi_rad;
   std::vector<double> angles(n), virt(n);
   double step[3] = {s.step_xy_m, s.step_xy_m, s.step_psi_rad};
   for (int pass = 0; pass <= s.recasts; ++pass) {
@@ -213,7 +282,8 @@ MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, std::size
     // Steps 5 to 10: search the shift.
     const std::size_t stride = static_cast<std::size_t>(std::max(1, s.first_stride >> pass));
     const ShiftObjective f(pts, virt, angle_min, increment, s, pass == s.recasts ? 1 : stride);
-    const SearchResult r = pattern_search(f, step, s);
+    region.px = x, region.py = y, region.ppsi = psi;
+    const SearchResult r = pattern_search(f, step, s, region);
     out.iterations += r.evaluations;
     out.passes = pass + 1;
     out.error = r.best.value;
@@ -237,31 +307,64 @@ MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, std::size
 }  // namespace
 
 void LikelihoodField::build(const HitGrid& grid, double cx, double cy, double reach_m, double res_m,
-                            std::uint16_t threshold) {
+                            std::uint16_t threshold, int levels) {
   const int factor = std::max(1, static_cast<int>(std::lround(res_m / grid.cell_m())));
   res_ = factor * grid.cell_m();
   cx_ = cx;
   cy_ = cy;
   reach_ = reach_m;
-  x0_ = static_cast<std::int64_t>(std::floor((cx - reach_m) / res_));
-  y0_ = static_cast<std::int64_t>(std::floor((cy - reach_m) / res_));
-  side_ = static_cast<int>(std::ceil(2 * reach_m / res_)) + 1;
+  std::int64_t ex0, ey0, ex1, ey1;  // the grid's extent, in fine cells
+  grid.extent(ex0, ey0, ex1, ey1);
+  auto floor_div = [](std::int64_t a, std::int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); };
+  x0_ = std::max(static_cast<std::int64_t>(std::floor((cx - reach_m) / res_)), floor_div(ex0, factor));
+  y0_ = std::max(static_cast<std::int64_t>(std::floor((cy - reach_m) / res_)), floor_div(ey0, factor));
+  const std::int64_t x1 = std::min(static_cast<std::int64_t>(std::floor((cx + reach_m) / res_)) + 1, floor_div(ex1 + factor - 1, factor));
+  const std::int64_t y1 = std::min(static_cast<std::int64_t>(std::floor((cy + reach_m) / res_)) + 1, floor_div(ey1 + factor - 1, factor));
+  nx_ = static_cast<int>(std::max<std::int64_t>(0, x1 - x0_));
+  ny_ = static_cast<int>(std::max<std::int64_t>(0, y1 - y0_));
+  pooled_.clear();
+  v_.clear();
+  if (empty()) return;
   constexpr int kBlur = 2;  // kernel radius in cells
   float kernel[2 * kBlur + 1][2 * kBlur + 1];
   for (int j = -kBlur; j <= kBlur; ++j)
     for (int i = -kBlur; i <= kBlur; ++i) kernel[j + kBlur][i + kBlur] = static_cast<float>(std::exp(-0.5 * (i * i + j * j)));
-  std::vector<std::uint8_t> occ(static_cast<std::size_t>(side_) * side_, 0);
-  grid.coarsen(factor, threshold, x0_, y0_, side_, side_, occ.data());
-  v_.assign(static_cast<std::size_t>(side_) * side_, 0.0f);
-  for (int cyi = 0; cyi < side_; ++cyi)
-    for (int cxi = 0; cxi < side_; ++cxi) {
-      if (!occ[static_cast<std::size_t>(cyi) * side_ + cxi]) continue;
-      for (int j = std::max(-kBlur, -cyi); j <= std::min(kBlur, side_ - 1 - cyi); ++j)
-        for (int i = std::max(-kBlur, -cxi); i <= std::min(kBlur, side_ - 1 - cxi); ++i) {
-          float& f = v_[static_cast<std::size_t>(cyi + j) * side_ + cxi + i];
+  std::vector<std::uint8_t> occ(static_cast<std::size_t>(nx_) * ny_, 0);
+  grid.coarsen(factor, threshold, x0_, y0_, nx_, ny_, occ.data());
+  v_.assign(static_cast<std::size_t>(nx_) * ny_, 0.0f);
+  for (int cyi = 0; cyi < ny_; ++cyi)
+    for (int cxi = 0; cxi < nx_; ++cxi) {
+      if (!occ[static_cast<std::size_t>(cyi) * nx_ + cxi]) continue;
+      for (int j = std::max(-kBlur, -cyi); j <= std::min(kBlur, ny_ - 1 - cyi); ++j)
+        for (int i = std::max(-kBlur, -cxi); i <= std::min(kBlur, nx_ - 1 - cxi); ++i) {
+          float& f = v_[static_cast<std::size_t>(cyi + j) * nx_ + cxi + i];
           f = std::max(f, kernel[j + kBlur][i + kBlur]);
         }
     }
+  // Level h from level h-1: the largest of the four blocks of half the size it covers.
+  for (int h = 1; h <= levels; ++h) {
+    const int half = 1 << (h - 1), pad = (1 << h) - 1, nx = nx_ + pad, ny = ny_ + pad;
+    std::vector<float> p(static_cast<std::size_t>(nx) * ny);
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const int li = i - pad, lj = j - pad;  // the block's lowest corner in field cells
+        p[static_cast<std::size_t>(j) * nx + i] =
+            std::max(std::max(pooled(h - 1, li, lj), pooled(h - 1, li + half, lj)),
+                     std::max(pooled(h - 1, li, lj + half), pooled(h - 1, li + half, lj + half)));
+      }
+    pooled_.push_back(std::move(p));
+  }
+}
+
+// The error of a match over every valid point of the scan, those the map does not cover
+// counted as outliers: the pose that explains more of the scan wins. Used to choose between
+// the searches from the guess and from the coarse poses, since the objective itself (the
+// mean over the covered points) can fall by covering fewer.
+static double covered_error(const MatchResult& r, std::size_t valid, const MatchSettings& s) {
+  if (!std::isfinite(r.error) || valid == 0) return kInf;
+  const double outlier = s.norm == 2 ? s.gate * s.gate : s.gate;
+  const double uncovered = static_cast<double>(valid) - static_cast<double>(r.points);
+  return (r.error * r.points + outlier * std::max(0.0, uncovered)) / static_cast<double>(valid);
 }
 
 MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const double* ranges,
@@ -285,7 +388,7 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
   best.error = kInf;
   const bool coarse = (s.coarse_xy_m > 0.0 || s.coarse_psi_rad > 0.0) && field != nullptr && !field->empty();
   if (!coarse || s.coarse_skip_error > 0.0) {
-    best = refine(grid, pts, n, angle_min, increment, gx, gy, gpsi, s);
+    best = refine(grid, pts, n, angle_min, increment, gx, gy, gpsi, s, false);
     iterations += best.iterations;
   }
   double coarse_score = -1.0;
@@ -294,12 +397,12 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
     const std::vector<Candidate> starts = coarse_start(*field, pts, gx, gy, gpsi, s);
     if (!starts.empty()) coarse_score = starts.front().score;
     for (const Candidate& c0 : starts) {
-      const MatchResult r = refine(grid, pts, n, angle_min, increment, c0.x, c0.y, c0.psi, s);
+      const MatchResult r = refine(grid, pts, n, angle_min, increment, c0.x, c0.y, c0.psi, s, true);
       iterations += r.iterations;
-      if (r.error < best.error) best = r;
+      if (covered_error(r, pts.size(), s) < covered_error(best, pts.size(), s)) best = r;
     }
     if (starts.empty() && s.coarse_skip_error <= 0.0) {  // no coarse pose: the guess alone, once
-      best = refine(grid, pts, n, angle_min, increment, gx, gy, gpsi, s);
+      best = refine(grid, pts, n, angle_min, increment, gx, gy, gpsi, s, false);
       iterations += best.iterations;
     }
   }

@@ -44,26 +44,41 @@ struct MatchSettings {
   double coarse_max_range_m = 20.0;  // beams beyond this are not used in the coarse start
   int coarse_stride = 2;          // every k-th beam in the coarse start
   int coarse_candidates = 1;      // the search refines this many distinct best coarse poses
+  double coarse_prior_xy = 0.0;   // the coarse score loses this per m^2 of distance from the guess ...
+  double coarse_prior_psi = 0.0;  // ... and this per rad^2 of turn from it (0: no prior)
+  double refine_radius_xy_m = 0.0;   // > 0: the search from a coarse pose stays this close to it ...
+  double refine_radius_psi_rad = 0.0; // ... and turns at most this from it
   double coarse_skip_error = 0.0; // > 0: search from the guess first; below this error, no coarse start
 };
 
 // A blurred occupancy of the grid at a coarse cell (exp(-d^2 / 2 cell^2) of the distance d
 // to the nearest obstacle cell, within two cells) over a square around a centre: the score
-// of the correlative coarse start. Built from the grid now and then, not per scan.
+// of the correlative coarse start. With it, max-pooled copies of the field (level h: the
+// largest value in each 2^h x 2^h block of cells), the bounds of the branch and bound.
+// Built from the grid now and then, not per scan.
 class LikelihoodField {
  public:
-  // Builds the field over centre +- reach_m with cells of about res_m (a whole multiple of
-  // the grid cell), from grid cells at or over threshold.
+  // Builds the field over centre +- reach_m (clipped to the grid's extent) with cells of about res_m (a whole multiple of
+  // the grid cell), from grid cells at or over threshold, and its pooled levels 1..levels.
   void build(const HitGrid& grid, double cx, double cy, double reach_m, double res_m,
-             std::uint16_t threshold);
-  bool empty() const { return side_ == 0; }
+             std::uint16_t threshold, int levels = 0);
+  bool empty() const { return nx_ == 0 || ny_ == 0; }
   double res_m() const { return res_; }
   double center_x() const { return cx_; }
   double center_y() const { return cy_; }
   double reach_m() const { return reach_; }
-  // Field value at cell (i, j) of the square (0 outside).
+  // Field value at cell (i, j) of the square (0 past the grid's extent).
   float at(int i, int j) const {
-    return (i >= 0 && j >= 0 && i < side_ && j < side_) ? v_[static_cast<std::size_t>(j) * side_ + i] : 0.0f;
+    return (i >= 0 && j >= 0 && i < nx_ && j < ny_) ? v_[static_cast<std::size_t>(j) * nx_ + i] : 0.0f;
+  }
+  int levels() const { return static_cast<int>(pooled_.size()); }
+  // Largest field value over the cells (i..i+2^level-1, j..j+2^level-1); level 0 is at().
+  float pooled(int level, int i, int j) const {
+    if (level == 0) return at(i, j);
+    const int pad = (1 << level) - 1, nx = nx_ + pad, ny = ny_ + pad;
+    i += pad;
+    j += pad;
+    return (i >= 0 && j >= 0 && i < nx && j < ny) ? pooled_[level - 1][static_cast<std::size_t>(j) * nx + i] : 0.0f;
   }
   // Cell indices of point (x, y).
   int col(double x) const { return static_cast<int>(std::floor(x / res_) - x0_); }
@@ -72,8 +87,9 @@ class LikelihoodField {
  private:
   double res_ = 0, cx_ = 0, cy_ = 0, reach_ = 0;
   std::int64_t x0_ = 0, y0_ = 0;  // coarse cell index of the square's corner
-  int side_ = 0;
+  int nx_ = 0, ny_ = 0;  // cells: the square clipped to the grid's extent
   std::vector<float> v_;
+  std::vector<std::vector<float>> pooled_;  // levels 1.., each padded by 2^level - 1 cells below
 };
 
 struct MatchResult {

@@ -137,18 +137,20 @@ def test_slam_bad_input(tmp_path):
 
 
 def test_slam_on_the_real_logs(shared_data, tmp_path):
-    """The shared Radish logs run end to end. The issue's targets (98 % matched, RPE median
-    3 cm) are not met yet: measured 15.5 % (intel), 21.4 % (aces) and 6.2 % (mit-csail)
-    matched with the `previous` guess. These floors
-    only guard the pipeline and the present level."""
-    floors = {"intel": 0.12, "aces": 0.15, "mit-csail": 0.05}
+    """The shared Radish logs run end to end, laser only, against GMapping's poses. mit-csail
+    meets the issue's targets (measured: 100 % matched, RPE median 2.6 cm and 0.32 deg); intel
+    and aces do not yet (measured 54.8 % and 21.8 % matched): there the floors only guard the
+    present level."""
+    floors = {"intel": 0.45, "aces": 0.18, "mit-csail": 0.98}
     for name, floor in floors.items():
         out = tmp_path / name
         r = runner.invoke(app, ["slam", str(shared_data / "slam" / f"{name}-corrected.log.gz"), "--out", str(out)])
         assert r.exit_code == 0, r.output
         summary = json.loads((out / "summary.json").read_text())
         assert summary["matched_fraction"] >= floor, (name, summary["matched_fraction"])
-        assert (out / "evaluation.json").exists()
+        ev = json.loads((out / "evaluation.json").read_text())
+        if name == "mit-csail":  # the issue's targets: 3 cm and 0.5 deg (median, consecutive scans)
+            assert ev["rpe"]["translation_m"]["median"] <= 0.03 and ev["rpe"]["rotation_deg"]["median"] <= 0.5
 
 
 def test_plan_known_map_and_explore(tmp_path):

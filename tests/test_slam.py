@@ -150,3 +150,64 @@ def test_innovation_gate_rejects_a_match_far_from_the_guess():
             assert math.hypot(e.pose.x - truth.x, e.pose.y - truth.y) < 0.01
         else:
             assert e.pose == guess and not e.map_updated and int(slam.grid.counts()[0].sum()) == hits
+
+
+def coarse_search(scene_grid, scan, guess, settings, levels):
+    """The matcher's coarse start on a field with the given pooled levels (0: every lattice pose scored)."""
+    from rotornav import _core
+    from rotornav.slam.matcher import core_settings
+
+    field = _core.LikelihoodField()
+    field.build(scene_grid._grid, guess.x, guess.y, 12.0, settings.coarse_res_m, scene_grid.hit_threshold, levels)
+    c = core_settings(settings, scene_grid.hit_threshold, scan.range_max)
+    r = _core.match_scan(scene_grid._grid, field, scan.ranges, scan.angle_min, scan.angle_increment,
+                         scan.range_min, scan.range_max, guess.x, guess.y, guess.psi, c)
+    return r, field
+
+
+def test_pooled_levels_are_block_maxima(scene):
+    # Level h holds the largest field value of the 2^h x 2^h block from each cell: checked
+    # against numpy on every cell of a window that straddles the field's edge.
+    world, truth, grid = scene
+    _, field = coarse_search(grid, LASER.scan(world, truth), truth, MatcherSettings(coarse_xy_m=0.8), 5)
+    assert field.levels == 5
+    i0, j0 = field.cell(truth.x, truth.y)
+    base = np.array([[field.at(i, j) for i in range(i0 - 40, i0 + 40)] for j in range(j0 - 40, j0 + 40)])
+    for h in (1, 3, 5):
+        b = 1 << h
+        for j in range(0, 80 - b, 7):
+            for i in range(0, 80 - b, 5):
+                assert field.pooled(h, i0 - 40 + i, j0 - 40 + j) == base[j:j + b, i:i + b].max()
+
+
+def test_branch_and_bound_equals_scoring_every_lattice_pose(scene):
+    # The coarse start by branch and bound finds the same best lattice pose and score as
+    # scoring all of them (a field with no pooled levels), with and without the motion prior,
+    # from guesses up to 0.6 m and 20 deg off.
+    world, truth, grid = scene
+    scan = LASER.scan(world, truth)
+    for prior, (dx, dy, dpsi) in itertools.product((0.0, 0.3), ((0.6, -0.4, 20.0), (-0.3, 0.5, -12.0), (0.0, 0.0, 0.0))):
+        s = MatcherSettings(coarse_xy_m=0.8, coarse_psi_deg=25, coarse_skip_error=0, coarse_prior_xy=prior,
+                            coarse_prior_psi=prior / 100)
+        guess = truth.compose(Pose2(dx, dy, math.radians(dpsi)))
+        bnb, _ = coarse_search(grid, scan, guess, s, 5)
+        brute, _ = coarse_search(grid, scan, guess, s, 0)
+        assert bnb.coarse_score == pytest.approx(brute.coarse_score, abs=1e-6)
+        assert (bnb.x, bnb.y, bnb.psi) == pytest.approx((brute.x, brute.y, brute.psi), abs=1e-9)
+        # And the search from there lands on the truth (5 mm, 0.1 deg: the shifts test's bounds).
+        d = truth.between(Pose2(bnb.x, bnb.y, bnb.psi))
+        assert math.hypot(d.x, d.y) < 0.005 and abs(math.degrees(d.psi)) < 0.1
+
+
+def test_refinement_stays_in_its_trust_region(scene):
+    # With the coarse start's window too small to reach the truth (0.5 m off, 0.1 m window)
+    # the search from the coarse pose may move at most refine_radius_xy_m from it: the pose
+    # ends within the window plus that radius of the guess, while an unbounded search walks on.
+    world, truth, grid = scene
+    scan = LASER.scan(world, truth)
+    guess = truth.compose(Pose2(0.5, 0.0, 0.0))
+    common = dict(coarse_xy_m=0.1, coarse_psi_deg=1.0, coarse_skip_error=0)
+    bounded = ScanMatcher(**common, refine_radius_xy_m=0.05, refine_radius_psi_deg=1.0).match(scan, guess, grid)
+    assert math.hypot(bounded.pose.x - guess.x, bounded.pose.y - guess.y) <= 0.1 * math.sqrt(2) + 0.05 + 1e-9
+    free = ScanMatcher(**common).match(scan, guess, grid)
+    assert math.hypot(free.pose.x - guess.x, free.pose.y - guess.y) > 0.2

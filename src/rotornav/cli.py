@@ -134,7 +134,7 @@ def slam(
     topic: Optional[str] = typer.Option(None, "--topic", help="LaserScan topic of a bag (needed when it has several).", rich_help_panel="Input"),
     range_max_m: Optional[float] = typer.Option(None, "--range-max", help="Readings at or beyond this are no return, m [CARMEN default: found from the log].", rich_help_panel="Input"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
-    motion: str = typer.Option("previous", "--motion", help="Guess of each scan: previous (the last matched pose), translation (moved on by the last displacement) or velocity (moved on by the last motion, turn included).", rich_help_panel="Input"),
+    motion: str = typer.Option("velocity", "--motion", help="Guess of each scan: velocity (the default: moved on by the last motion, turn included), translation (moved on by the last displacement) or previous (the last matched pose).", rich_help_panel="Input"),
     map_resolution_m: Optional[float] = typer.Option(None, "--map-resolution", help="Pixel size of map.pgm, m [default: the grid cell].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings laid over the recorded-log preset (see `rotornav config`).", rich_help_panel="Settings"),
 ) -> None:

@@ -30,11 +30,17 @@ LOG_PRESET = {
             "min_points": 20,
             "virtual_window_m": 0.1,
             "virtual_window_rel": 0.0,
-            "coarse_xy_m": 1.0,
-            "coarse_psi_deg": 50.0,
-            "coarse_res_m": 0.1,
-            "coarse_res_psi_deg": 2.0,
+            "coarse_xy_m": 1.5,
+            "coarse_psi_deg": 100.0,
+            "coarse_res_m": 0.05,
+            "coarse_res_psi_deg": 0.25,  # about a field cell at 15 m: far points pin the heading
+            "coarse_max_range_m": 80.0,  # the far end of a corridor fixes the position along it
             "coarse_candidates": 3,
+            "coarse_prior_xy": 0.05,
+            "coarse_prior_psi": 0.00002,
+            "coarse_refresh_hits": 1,
+            "refine_radius_xy_m": 0.1,
+            "refine_radius_psi_deg": 1.5,
             "coarse_skip_error": 0.0,  # key-framed scans: the guess is never good enough to skip it
         },
     },
@@ -63,7 +69,7 @@ class ReplayResult:
 
 
 def replay(log: LaserLog, settings: Settings, progress: Callable[[int, Estimate], None] | None = None,
-           motion: str = "previous") -> ReplayResult:
+           motion: str = "velocity") -> ReplayResult:
     """Runs Slam over every scan of ``log``; ``motion`` is the guess's motion model (see
     Slam.predict)."""
     slam = Slam(settings.slam, settings.grid)

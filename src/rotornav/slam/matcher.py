@@ -48,7 +48,15 @@ def core_settings(s: MatcherSettings, threshold: int, max_range_m: float) -> _co
     c.coarse_res_psi_rad = math.radians(s.coarse_res_psi_deg)
     c.coarse_max_range_m, c.coarse_stride, c.coarse_candidates = s.coarse_max_range_m, s.coarse_stride, s.coarse_candidates
     c.coarse_skip_error = s.coarse_skip_error
+    c.refine_radius_xy_m, c.refine_radius_psi_rad = s.refine_radius_xy_m, math.radians(s.refine_radius_psi_deg)
+    c.coarse_prior_xy, c.coarse_prior_psi = s.coarse_prior_xy, s.coarse_prior_psi / math.radians(1.0) ** 2
     return c
+
+
+def bnb_levels(window_m: float, res_m: float) -> int:
+    """Pooled levels the branch and bound needs: one block of the top level spans the window."""
+    cells = 2 * math.ceil(window_m / res_m) + 1
+    return max(0, math.ceil(math.log2(cells)))
 
 
 class ScanMatcher:
@@ -85,7 +93,8 @@ class ScanMatcher:
         )
         if stale:
             reach = s.coarse_max_range_m + s.coarse_xy_m + s.coarse_refresh_m
-            self._field.build(grid._grid, guess.x, guess.y, reach, s.coarse_res_m, grid.hit_threshold)
+            self._field.build(grid._grid, guess.x, guess.y, reach, s.coarse_res_m, grid.hit_threshold,
+                              bnb_levels(s.coarse_xy_m, s.coarse_res_m))
             self._field_grid, self._field_hits = grid, grid._grid.hits_added
         return self._field
 
