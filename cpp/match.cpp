@@ -304,6 +304,17 @@ MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, std::size
   return out;
 }
 
+// The error of a match over every valid point of the scan, those the map does not cover
+// counted as outliers: the pose that explains more of the scan wins. Used to choose between
+// the searches from the guess and from the coarse poses, since the objective itself (the
+// mean over the covered points) can fall by covering fewer.
+double covered_error(const MatchResult& r, std::size_t valid, const MatchSettings& s) {
+  if (!std::isfinite(r.error) || valid == 0) return kInf;
+  const double outlier = s.norm == 2 ? s.gate * s.gate : s.gate;
+  const double uncovered = static_cast<double>(valid) - static_cast<double>(r.points);
+  return (r.error * r.points + outlier * std::max(0.0, uncovered)) / static_cast<double>(valid);
+}
+
 }  // namespace
 
 void LikelihoodField::build(const HitGrid& grid, double cx, double cy, double reach_m, double res_m,
@@ -354,17 +365,6 @@ void LikelihoodField::build(const HitGrid& grid, double cx, double cy, double re
       }
     pooled_.push_back(std::move(p));
   }
-}
-
-// The error of a match over every valid point of the scan, those the map does not cover
-// counted as outliers: the pose that explains more of the scan wins. Used to choose between
-// the searches from the guess and from the coarse poses, since the objective itself (the
-// mean over the covered points) can fall by covering fewer.
-static double covered_error(const MatchResult& r, std::size_t valid, const MatchSettings& s) {
-  if (!std::isfinite(r.error) || valid == 0) return kInf;
-  const double outlier = s.norm == 2 ? s.gate * s.gate : s.gate;
-  const double uncovered = static_cast<double>(valid) - static_cast<double>(r.points);
-  return (r.error * r.points + outlier * std::max(0.0, uncovered)) / static_cast<double>(valid);
 }
 
 MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const double* ranges,

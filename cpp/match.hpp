@@ -52,14 +52,15 @@ struct MatchSettings {
 };
 
 // A blurred occupancy of the grid at a coarse cell (exp(-d^2 / 2 cell^2) of the distance d
-// to the nearest obstacle cell, within two cells) over a square around a centre: the score
-// of the correlative coarse start. With it, max-pooled copies of the field (level h: the
-// largest value in each 2^h x 2^h block of cells), the bounds of the branch and bound.
-// Built from the grid now and then, not per scan.
+// to the nearest obstacle cell, within two cells) over a square around a centre, clipped to
+// the grid's extent: the score of the correlative coarse start. With it, max-pooled copies
+// of the field (level h: the largest value in each 2^h x 2^h block of cells), the bounds of
+// the branch and bound. Rebuilt when the map has grown or the guess has left it (settings).
 class LikelihoodField {
  public:
-  // Builds the field over centre +- reach_m (clipped to the grid's extent) with cells of about res_m (a whole multiple of
-  // the grid cell), from grid cells at or over threshold, and its pooled levels 1..levels.
+  // Builds the field over centre +- reach_m (clipped to the grid's extent) with cells of
+  // about res_m (a whole multiple of the grid cell), from grid cells at or over threshold,
+  // and its pooled levels 1..levels.
   void build(const HitGrid& grid, double cx, double cy, double reach_m, double res_m,
              std::uint16_t threshold, int levels = 0);
   bool empty() const { return nx_ == 0 || ny_ == 0; }
@@ -67,7 +68,7 @@ class LikelihoodField {
   double center_x() const { return cx_; }
   double center_y() const { return cy_; }
   double reach_m() const { return reach_; }
-  // Field value at cell (i, j) of the square (0 past the grid's extent).
+  // Field value at cell (i, j) of the field (0 outside it).
   float at(int i, int j) const {
     return (i >= 0 && j >= 0 && i < nx_ && j < ny_) ? v_[static_cast<std::size_t>(j) * nx_ + i] : 0.0f;
   }

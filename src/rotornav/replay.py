@@ -15,7 +15,7 @@ from rotornav.io.logs import LaserLog
 from rotornav.slam.slam import Estimate, Slam
 
 # Settings that suit recorded SICK-class logs (1 deg beams, about 1 cm noise, key-framed with
-# up to a metre and 45 deg between scans) better than the simulated Hokuyo's defaults.
+# up to 1.5 m and 90 deg between scans) better than the simulated Hokuyo's defaults.
 # `rotornav slam --config FILE` lays a file over these.
 LOG_PRESET = {
     "grid": {"cell_m": 0.02},
