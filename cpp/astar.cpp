@@ -9,98 +9,263 @@ namespace rotornav {
 
 namespace {
 
-// Jump point search (Harabor and Grastien, 2011) in its form for grids where a diagonal
-// step needs both side cells free: from each expanded jump point, the directions the
-// pruning rules keep are followed in straight or diagonal lines until a cell with a forced
-// neighbour, the goal, or (diagonally) a cell from which a straight line finds one. It
-// expands far fewer nodes than A* and finds paths of the same, optimal, length.
-template <class Push, class Pop, class Heap, class H>
-void jump_point_search(const std::vector<std::uint8_t>& state_in, int W, std::int32_t s, std::int32_t t,
-                       std::vector<double>& g, std::vector<std::int32_t>& parent, Push& push, Pop& pop,
-                       Heap& heap, H& h, AStarResult& out) {
-  std::vector<std::uint8_t>& state = const_cast<std::vector<std::uint8_t>&>(state_in);
-  constexpr double kSqrt2 = 1.4142135623730951;
-  auto free = [&](std::int32_t v) { return state[v] != 1; };  // closed cells are free cells
-  // A straight line from u: the first jump point, or -1.
-  auto straight = [&](std::int32_t u, int dr, int dc) -> std::int32_t {
-    const std::int32_t d = dr * W + dc;
-    for (std::int32_t v = u + d;; v += d) {
-      if (!free(v)) return -1;
-      if (v == t) return v;
-      if (dc != 0) {
-        if ((free(v - W) && !free(v - W - dc)) || (free(v + W) && !free(v + W - dc))) return v;
-      } else {
-        if ((free(v - 1) && !free(v - 1 - dr * W)) || (free(v + 1) && !free(v + 1 - dr * W))) return v;
-      }
-    }
-  };
-  // A diagonal line from u (its first step allowed): the first jump point, or -1.
-  auto diagonal = [&](std::int32_t u, int dr, int dc) -> std::int32_t {
-    for (std::int32_t v = u + dr * W + dc;; v += dr * W + dc) {
-      if (!free(v)) return -1;
-      if (v == t) return v;
-      if (straight(v, dr, 0) >= 0 || straight(v, 0, dc) >= 0) return v;
-      if (!(free(v + dc) && free(v + dr * W))) return -1;  // no corner cutting
-    }
-  };
-  while (!heap.empty()) {
-    const std::int32_t u = pop().v;
-    if (state[u] == 2) continue;
-    state[u] = 2;
-    ++out.expanded;
-    if (u == t) return;
-    const std::int32_t p = parent[u];
-    int dirs[8][2], nd = 0;
-    auto add = [&](int a, int b) { dirs[nd][0] = a; dirs[nd][1] = b; ++nd; };
-    if (p < 0) {  // the start: every direction
-      for (int a = -1; a <= 1; ++a)
-        for (int b = -1; b <= 1; ++b) {
-          if (a == 0 && b == 0) continue;
-          if (a != 0 && b != 0 && !(free(u + a * W) && free(u + b))) continue;
-          if (free(u + a * W + b)) add(a, b);
-        }
+constexpr double kSqrt2 = 1.4142135623730951;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The state byte of each cell of the padded raster. A cell's g and parent are valid only
+// once it is reached, so a search starts without clearing them: a 512 x 512 map would cost
+// more to clear than to search.
+constexpr std::uint8_t kBlocked = 1, kClosed = 2, kReached = 4;
+
+// 16-byte open-list entries: f, g (as float, only to break ties towards the deeper node)
+// and the cell. Smallest f first.
+struct Node {
+  double f;
+  float g;
+  std::int32_t v;
+};
+
+inline bool before(const Node& a, const Node& b) { return a.f < b.f || (a.f == b.f && a.g > b.g); }
+inline bool after(const Node& a, const Node& b) { return before(b, a); }  // for std's max-heaps
+
+// The open list as buckets of f, each a small heap. With a consistent heuristic every
+// entry's f lies within 2 step costs (< 3 cells) of the smallest, so a ring of buckets
+// 1/256 cell wide holds them all, and a bitmap of the non-empty buckets finds the smallest:
+// much cheaper than a heap over the whole list. Entries beyond the ring (the long steps of
+// jump point search) wait in a heap until the ring reaches them. The order is exact:
+// buckets by f, and f then g within a bucket.
+class OpenList {
+ public:
+  void clear() {
+    for (std::size_t w = 0; w < kWords; ++w)
+      for (std::uint64_t m = nonempty_[w]; m; m &= m - 1) bucket_[64 * w + __builtin_ctzll(m)].clear();
+    std::fill(std::begin(nonempty_), std::end(nonempty_), 0);
+    far_.clear();
+    size_ = 0;
+  }
+  bool empty() const { return size_ == 0 && far_.empty(); }
+  void push(const Node& x) {
+    if (empty()) cur_ = key(x);
+    const std::int64_t k = std::max(key(x), cur_);  // below cur_ only by rounding: still first in its bucket
+    if (k >= cur_ + kRing) {
+      far_.push_back(x);
+      std::push_heap(far_.begin(), far_.end(), after);
     } else {
-      const int dr = (u / W > p / W) - (u / W < p / W), dc = (u % W > p % W) - (u % W < p % W);
-      if (dr != 0 && dc != 0) {
-        const bool vert = free(u + dr * W), hor = free(u + dc);
-        if (vert) add(dr, 0);
-        if (hor) add(0, dc);
-        if (vert && hor) add(dr, dc);
-      } else if (dc != 0) {
-        const bool next = free(u + dc), up = free(u - W), down = free(u + W);
-        if (next) {
-          add(0, dc);
-          if (up) add(-1, dc);
-          if (down) add(1, dc);
-        }
-        if (up) add(-1, 0);
-        if (down) add(1, 0);
-      } else {
-        const bool next = free(u + dr * W), left = free(u - 1), right = free(u + 1);
-        if (next) {
-          add(dr, 0);
-          if (left) add(dr, -1);
-          if (right) add(dr, 1);
-        }
-        if (left) add(0, -1);
-        if (right) add(0, 1);
-      }
+      put(k, x);
     }
-    const int ur = u / W, uc = u % W;
-    for (int k = 0; k < nd; ++k) {
-      const int a = dirs[k][0], b = dirs[k][1];
-      const std::int32_t v = (a != 0 && b != 0) ? diagonal(u, a, b) : straight(u, a, b);
-      if (v < 0 || state[v] == 2) continue;
-      const int steps = std::max(std::abs(v / W - ur), std::abs(v % W - uc));
-      const double ng = g[u] + steps * ((a != 0 && b != 0) ? kSqrt2 : 1.0);
-      if (ng < g[v]) {
-        g[v] = ng;
-        parent[v] = u;
-        push({ng + h(v / W - 1, v % W - 1), static_cast<float>(ng), v});
+  }
+  Node pop() {
+    cur_ = size_ == 0 ? key(far_.front()) : cur_ + distance_to_next();
+    // The ring now reaches further: take in the far entries it covers (none precedes cur_).
+    while (!far_.empty() && key(far_.front()) < cur_ + kRing) {
+      const Node x = far_.front();
+      std::pop_heap(far_.begin(), far_.end(), after);
+      far_.pop_back();
+      put(key(x), x);
+    }
+    const std::size_t i = static_cast<std::size_t>(cur_ & (kRing - 1));
+    auto& b = bucket_[i];
+    std::pop_heap(b.begin(), b.end(), after);
+    const Node x = b.back();
+    b.pop_back();
+    if (b.empty()) nonempty_[i / 64] &= ~(std::uint64_t{1} << (i % 64));
+    --size_;
+    return x;
+  }
+
+ private:
+  static constexpr int kPerCell = 256;         // buckets per cell of f
+  static constexpr std::int64_t kRing = 1024;  // a power of two above 2 sqrt(2) kPerCell
+  static constexpr std::size_t kWords = kRing / 64;
+  static std::int64_t key(const Node& x) { return static_cast<std::int64_t>(x.f * kPerCell); }
+  void put(std::int64_t k, const Node& x) {
+    const std::size_t i = static_cast<std::size_t>(k & (kRing - 1));
+    auto& b = bucket_[i];
+    b.push_back(x);
+    std::push_heap(b.begin(), b.end(), after);
+    nonempty_[i / 64] |= std::uint64_t{1} << (i % 64);
+    ++size_;
+  }
+  // Buckets from cur_ to the first non-empty one, round the ring (the ring is not empty).
+  std::int64_t distance_to_next() const {
+    const std::size_t i = static_cast<std::size_t>(cur_ & (kRing - 1));
+    std::size_t w = i / 64;
+    std::uint64_t m = nonempty_[w] & (~std::uint64_t{0} << (i % 64));
+    while (m == 0) {  // back at the first word, its low bits (the ring's far end) count too
+      w = (w + 1) % kWords;
+      m = nonempty_[w];
+    }
+    const std::size_t j = 64 * w + __builtin_ctzll(m);
+    return static_cast<std::int64_t>((j + kRing - i) % kRing);
+  }
+  std::vector<Node> bucket_[kRing];
+  std::uint64_t nonempty_[kWords] = {};
+  std::vector<Node> far_;
+  std::int64_t cur_ = 0;  // the bucket key of the smallest f
+  std::size_t size_ = 0;  // entries in the ring
+};
+
+// The scratch of one thread's searches, kept between calls.
+struct Workspace {
+  std::vector<std::uint8_t> state;  // the raster with a blocked border, as kBlocked, kClosed, kReached bits
+  std::vector<double> g;            // path cost from the start, in cells
+  std::vector<std::int32_t> parent; // the cell g came from
+  OpenList open;
+};
+
+// One A* search over the padded raster (W columns), start s and goal t.
+class Search {
+ public:
+  Search(Workspace& ws, int W, std::int32_t s, std::int32_t t, int r1, int c1, bool octile)
+      : state_(ws.state.data()), g_(ws.g.data()), parent_(ws.parent.data()), open_(ws.open), W_(W), s_(s), t_(t),
+        r1_(r1), c1_(c1), octile_(octile) {}
+
+  bool closed(std::int32_t v) const { return state_[v] & kClosed; }
+  double g(std::int32_t v) const { return state_[v] & kReached ? g_[v] : kInf; }
+  std::int32_t parent(std::int32_t v) const { return state_[v] & kReached ? parent_[v] : -1; }
+
+  // Plain A*: every free neighbour of each expanded cell.
+  void run_plain(AStarResult& out) {
+    std::int32_t step[8];
+    for (int k = 0; k < 8; ++k) step[k] = kDr[k] * W_ + kDc[k];
+    relax(s_, s_ / W_, s_ % W_, -1, 0.0);
+    while (!open_.empty()) {
+      const std::int32_t u = open_.pop().v;
+      if (state_[u] & kClosed) continue;  // closed already: a stale entry
+      state_[u] |= kClosed;
+      ++out.expanded;
+      if (u == t_) return;
+      const double gu = g_[u];
+      const int ur = u / W_, uc = u % W_;
+      for (int k = 0; k < 8; ++k) {
+        const std::int32_t v = u + step[k];
+        if (state_[v] & (kBlocked | kClosed)) continue;
+        if (k >= 4) {
+          if ((state_[u + kDr[k] * W_] | state_[u + kDc[k]]) & kBlocked) continue;  // no corner cutting
+          relax(v, ur + kDr[k], uc + kDc[k], u, gu + kSqrt2);
+        } else {
+          relax(v, ur + kDr[k], uc + kDc[k], u, gu + 1.0);
+        }
       }
     }
   }
-}
+
+  // Jump point search (Harabor and Grastien, 2011) in its form for grids where a diagonal
+  // step needs both side cells free: from each expanded jump point, the directions the
+  // pruning rules keep are followed in straight or diagonal lines until a cell with a
+  // forced neighbour, the goal, or (diagonally) a cell from which a straight line finds
+  // one. It expands far fewer nodes than A* and finds paths of the same, optimal, length.
+  void run_jump(AStarResult& out) {
+    relax(s_, s_ / W_, s_ % W_, -1, 0.0);
+    while (!open_.empty()) {
+      const std::int32_t u = open_.pop().v;
+      if (state_[u] & kClosed) continue;
+      state_[u] |= kClosed;
+      ++out.expanded;
+      if (u == t_) return;
+      const std::int32_t p = parent_[u];
+      int dirs[8][2], nd = 0;
+      auto add = [&](int a, int b) { dirs[nd][0] = a; dirs[nd][1] = b; ++nd; };
+      if (p < 0) {  // the start: every direction
+        for (int a = -1; a <= 1; ++a)
+          for (int b = -1; b <= 1; ++b) {
+            if (a == 0 && b == 0) continue;
+            if (a != 0 && b != 0 && !(free(u + a * W_) && free(u + b))) continue;
+            if (free(u + a * W_ + b)) add(a, b);
+          }
+      } else {
+        const int dr = (u / W_ > p / W_) - (u / W_ < p / W_), dc = (u % W_ > p % W_) - (u % W_ < p % W_);
+        if (dr != 0 && dc != 0) {
+          const bool vert = free(u + dr * W_), hor = free(u + dc);
+          if (vert) add(dr, 0);
+          if (hor) add(0, dc);
+          if (vert && hor) add(dr, dc);
+        } else if (dc != 0) {
+          const bool next = free(u + dc), up = free(u - W_), down = free(u + W_);
+          if (next) {
+            add(0, dc);
+            if (up) add(-1, dc);
+            if (down) add(1, dc);
+          }
+          if (up) add(-1, 0);
+          if (down) add(1, 0);
+        } else {
+          const bool next = free(u + dr * W_), left = free(u - 1), right = free(u + 1);
+          if (next) {
+            add(dr, 0);
+            if (left) add(dr, -1);
+            if (right) add(dr, 1);
+          }
+          if (left) add(0, -1);
+          if (right) add(0, 1);
+        }
+      }
+      const int ur = u / W_, uc = u % W_;
+      const double gu = g_[u];
+      for (int k = 0; k < nd; ++k) {
+        const int a = dirs[k][0], b = dirs[k][1];
+        const std::int32_t v = (a != 0 && b != 0) ? diagonal(u, a, b) : straight(u, a, b);
+        if (v < 0 || (state_[v] & kClosed)) continue;
+        const int vr = v / W_, vc = v % W_, steps = std::max(std::abs(vr - ur), std::abs(vc - uc));
+        relax(v, vr, vc, u, gu + steps * ((a != 0 && b != 0) ? kSqrt2 : 1.0));
+      }
+    }
+  }
+
+ private:
+  static constexpr int kDr[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+  static constexpr int kDc[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+
+  // The heuristic at padded cell (r, c).
+  double h(int r, int c) const {
+    const double dr = std::abs(r - r1_), dc = std::abs(c - c1_);
+    return octile_ ? std::max(dr, dc) + (kSqrt2 - 1.0) * std::min(dr, dc) : std::sqrt(dr * dr + dc * dc);
+  }
+
+  // Reaches v, at padded (r, c), from u at cost ng: kept and queued when it beats v's best so far.
+  void relax(std::int32_t v, int r, int c, std::int32_t u, double ng) {
+    if ((state_[v] & kReached) && ng >= g_[v]) return;
+    state_[v] |= kReached;
+    g_[v] = ng;
+    parent_[v] = u;
+    open_.push({ng + h(r, c), static_cast<float>(ng), v});
+  }
+
+  bool free(std::int32_t v) const { return !(state_[v] & kBlocked); }
+
+  // A straight line from u: the first jump point, or -1.
+  std::int32_t straight(std::int32_t u, int dr, int dc) const {
+    const std::int32_t d = dr * W_ + dc;
+    for (std::int32_t v = u + d;; v += d) {
+      if (!free(v)) return -1;
+      if (v == t_) return v;
+      if (dc != 0) {
+        if ((free(v - W_) && !free(v - W_ - dc)) || (free(v + W_) && !free(v + W_ - dc))) return v;
+      } else {
+        if ((free(v - 1) && !free(v - 1 - dr * W_)) || (free(v + 1) && !free(v + 1 - dr * W_))) return v;
+      }
+    }
+  }
+
+  // A diagonal line from u (its first step allowed): the first jump point, or -1.
+  std::int32_t diagonal(std::int32_t u, int dr, int dc) const {
+    for (std::int32_t v = u + dr * W_ + dc;; v += dr * W_ + dc) {
+      if (!free(v)) return -1;
+      if (v == t_) return v;
+      if (straight(v, dr, 0) >= 0 || straight(v, 0, dc) >= 0) return v;
+      if (!(free(v + dc) && free(v + dr * W_))) return -1;  // no corner cutting
+    }
+  }
+
+  std::uint8_t* state_;
+  double* g_;
+  std::int32_t* parent_;
+  OpenList& open_;
+  int W_;
+  std::int32_t s_, t_;
+  int r1_, c1_;  // the goal in padded coordinates
+  bool octile_;
+};
 
 }  // namespace
 
@@ -111,106 +276,31 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
     return r >= 0 && c >= 0 && r < rows && c < cols && !blocked[static_cast<std::size_t>(r) * cols + c];
   };
   if (!inside_free(r0, c0) || !inside_free(r1, c1)) return out;
-  // A copy with a blocked border of one cell (no bounds checks); 1 = blocked, 2 = closed.
+  thread_local Workspace ws;
+  // The raster with a blocked border of one cell, so that no step needs a bounds check.
   const int W = cols + 2;
   const std::size_t n = static_cast<std::size_t>(rows + 2) * W;
-  std::vector<std::uint8_t> state(n, 1);
+  ws.state.assign(n, 1);
   for (int r = 0; r < rows; ++r)
     std::copy(blocked + static_cast<std::size_t>(r) * cols, blocked + static_cast<std::size_t>(r + 1) * cols,
-              state.begin() + static_cast<std::ptrdiff_t>((r + 1) * W + 1));
-  constexpr double kSqrt2 = 1.4142135623730951;
-  const bool octile = heuristic == 1;
-  auto h = [&](int r, int c) {
-    const double dr = std::abs(r - r1), dc = std::abs(c - c1);
-    return octile ? std::max(dr, dc) + (kSqrt2 - 1.0) * std::min(dr, dc) : std::sqrt(dr * dr + dc * dc);
-  };
-  std::vector<double> g(n, std::numeric_limits<double>::infinity());
-  std::vector<std::int32_t> parent(n, -1);
-  std::vector<double> hcache(jump ? 0 : n);  // read only where g is finite: no fill needed
-  // 16-byte open-list entries: f, g (as float, only to break ties towards the deeper
-  // node) and the cell. Smallest f first.
-  struct Node {
-    double f;
-    float g;
-    std::int32_t v;
-  };
-  auto before = [](const Node& a, const Node& b) { return a.f < b.f || (a.f == b.f && a.g > b.g); };
-  // A 4-ary heap: half the levels of a binary one, and its four children share a cache line.
-  std::vector<Node> heap;
-  heap.reserve(1024);
-  auto push = [&](const Node& x) {
-    std::size_t i = heap.size();
-    heap.push_back(x);
-    while (i > 0) {
-      const std::size_t p = (i - 1) / 4;
-      if (!before(x, heap[p])) break;
-      heap[i] = heap[p];
-      i = p;
-    }
-    heap[i] = x;
-  };
-  auto pop = [&]() {
-    const Node top = heap.front();
-    const Node last = heap.back();
-    heap.pop_back();
-    const std::size_t m = heap.size();
-    if (m > 0) {
-      std::size_t i = 0;
-      while (true) {
-        const std::size_t c0 = 4 * i + 1;
-        if (c0 >= m) break;
-        std::size_t best = c0;
-        const std::size_t c1 = std::min(c0 + 4, m);
-        for (std::size_t c = c0 + 1; c < c1; ++c)
-          if (before(heap[c], heap[best])) best = c;
-        if (!before(heap[best], last)) break;
-        heap[i] = heap[best];
-        i = best;
-      }
-      heap[i] = last;
-    }
-    return top;
-  };
+              ws.state.begin() + static_cast<std::ptrdiff_t>((r + 1) * W + 1));
+  if (ws.g.size() < n) {
+    ws.g.resize(n);
+    ws.parent.resize(n);
+  }
+  ws.open.clear();
   const std::int32_t s = (r0 + 1) * W + c0 + 1, t = (r1 + 1) * W + c1 + 1;
-  g[s] = 0.0;
-  push({h(r0, c0), 0.0f, s});
-  const int dr[8] = {1, -1, 0, 0, 1, 1, -1, -1};
-  const int dc[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  std::int32_t step[8];
-  for (int k = 0; k < 8; ++k) step[k] = dr[k] * W + dc[k];
-  if (jump) {
-    jump_point_search(state, W, s, t, g, parent, push, pop, heap, h, out);
-  }
-  while (!jump && !heap.empty()) {
-    const std::int32_t u = pop().v;
-    if (state[u] == 2) continue;  // closed already: a stale entry
-    state[u] = 2;
-    ++out.expanded;
-    if (u == t) break;
-    const double gu = g[u];
-    for (int k = 0; k < 8; ++k) {
-      const std::int32_t v = u + step[k];
-      if (state[v]) continue;  // blocked or closed
-      double ng = gu + 1.0;
-      if (k >= 4) {
-        if (state[u + dr[k] * W] == 1 || state[u + dc[k]] == 1) continue;  // no corner cutting
-        ng = gu + kSqrt2;
-      }
-      if (ng < g[v]) {
-        // The heuristic of a cell once, when it is first reached (g was infinite).
-        if (!std::isfinite(g[v])) hcache[v] = h(v / W - 1, v % W - 1);
-        g[v] = ng;
-        parent[v] = u;
-        push({ng + hcache[v], static_cast<float>(ng), v});
-      }
-    }
-  }
-  if (!std::isfinite(g[t]) || state[t] != 2) return out;
+  Search search(ws, W, s, t, r1 + 1, c1 + 1, heuristic == 1);
+  if (jump)
+    search.run_jump(out);
+  else
+    search.run_plain(out);
+  if (!search.closed(t)) return out;
   out.found = true;
-  out.length = g[t];
+  out.length = search.g(t);
   std::vector<std::int32_t> rev;
-  for (std::int32_t v = t; v >= 0; v = parent[v]) {
-    const std::int32_t p = v == s ? -1 : parent[v];
+  for (std::int32_t v = t;; v = search.parent(v)) {
+    const std::int32_t p = v == s ? -1 : search.parent(v);
     // Jump points lie on straight or diagonal lines from their parents: fill the cells between.
     const int vr = v / W, vc = v % W;
     const int sr = p < 0 ? 0 : (p / W > vr) - (p / W < vr), sc = p < 0 ? 0 : (p % W > vc) - (p % W < vc);
