@@ -289,6 +289,14 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
     ws.parent.resize(n);
   }
   ws.open.clear();
+  // Rasters above 4M cells (about 50 MB of records) give their memory back after the search.
+  struct Release {
+    Workspace& ws;
+    bool big;
+    ~Release() {
+      if (big) ws = Workspace();
+    }
+  } release{ws, n > (std::size_t{1} << 22)};
   const std::int32_t s = (r0 + 1) * W + c0 + 1, t = (r1 + 1) * W + c1 + 1;
   Search search(ws, W, s, t, r1 + 1, c1 + 1, heuristic == 1);
   if (jump)
