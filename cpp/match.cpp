@@ -26,57 +26,80 @@ struct Objective {
 
 // atan2 to about 1e-5 rad (a 7th-order minimax polynomial on [0, 1]), a third of the cost of
 // std::atan2; the error is 0.2 % of a 0.25 deg beam spacing.
+// Written with selects, not branches, so that a loop over points vectorises.
 inline double fast_atan2(double y, double x) {
   const double ax = std::abs(x), ay = std::abs(y);
   const double mx = std::max(ax, ay), mn = std::min(ax, ay);
-  if (mx == 0.0) return 0.0;
-  const double a = mn / mx, s = a * a;
+  const double a = mn / (mx == 0.0 ? 1.0 : mx), s = a * a;  // (0, 0) gives 0
   double r = ((-0.0464964749 * s + 0.15931422) * s - 0.327622764) * s * a + a;
-  if (ay > ax) r = 1.57079637 - r;
-  if (x < 0) r = 3.14159274 - r;
+  r = ay > ax ? 1.57079637 - r : r;
+  r = x < 0 ? 3.14159274 - r : r;
   return y < 0 ? -r : r;
 }
 
 // Steps 6 to 8 of Algorithm 1 for one candidate shift: roto-translate the real points into
 // the guess frame, look up the virtual scan at each point's bearing, and average the
-// truncated range error over the points both scans cover.
+// truncated range error over the points both scans cover. The work runs in passes over
+// the points, so that the geometry and the divisions run without branches (and vectorise),
+// and only the look-up branches; the sums keep the points' order.
 class ShiftObjective {
  public:
   ShiftObjective(const std::vector<Point>& pts, const std::vector<double>& virt, double angle_min,
                  double increment, const MatchSettings& s, std::size_t stride)
       : pts_(pts), virt_(virt), a0_(angle_min), s_(s), stride_(stride),
-        inv_inc_(1.0 / increment) {}
+        inv_inc_(1.0 / increment), m_((pts.size() + stride - 1) / stride), r_(m_), f_(m_), e_(m_), d_(m_) {}
 
   Objective operator()(double dx, double dy, double dpsi) const {
     const double c = std::cos(dpsi), sn = std::sin(dpsi);
     const double n_last = static_cast<double>(virt_.size() - 1);
-    Objective o;
-    double sum = 0.0;
-    for (std::size_t k = 0; k < pts_.size(); k += stride_) {
-      const Point& p = pts_[k];
+    const Point* pts = pts_.data();
+    double* r = r_.data();
+    double* f = f_.data();
+    // Each point's range and fractional beam index in the guess scan.
+    for (std::size_t k = 0; k < m_; ++k) {
+      const Point& p = pts[k * stride_];
       const double x = c * p.x - sn * p.y + dx, y = sn * p.x + c * p.y + dy;
-      const double r = std::sqrt(x * x + y * y);
-      const double f = (fast_atan2(y, x) - a0_) * inv_inc_;  // fractional beam index in the guess scan
-      if (!(f >= 0.0 && f <= n_last)) continue;              // outside the virtual field of view
-      const std::size_t i0 = static_cast<std::size_t>(f);
-      const std::size_t i1 = std::min(i0 + 1, virt_.size() - 1);
-      const double w = f - static_cast<double>(i0);
-      const double v0 = virt_[i0], v1 = virt_[i1];
+      r[k] = std::sqrt(x * x + y * y);
+      f[k] = (fast_atan2(y, x) - a0_) * inv_inc_;
+    }
+    // The virtual range there; the points both scans cover keep their error and its scale.
+    const double* virt = virt_.data();
+    const std::size_t last = virt_.size() - 1;
+    const double jump_m = s_.jump_m, sigma_m = s_.sigma_m, sigma_rel = s_.sigma_rel;
+    double* e = e_.data();
+    double* d = d_.data();
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < m_; ++k) {
+      const double fk = f[k];
+      if (!(fk >= 0.0 && fk <= n_last)) continue;  // outside the virtual field of view
+      const std::size_t i0 = static_cast<std::size_t>(fk);
+      const std::size_t i1 = std::min(i0 + 1, last);
+      const double w = fk - static_cast<double>(i0);
+      const double v0 = virt[i0], v1 = virt[i1];
       double v;
-      if (std::isfinite(v0) && std::isfinite(v1) && std::abs(v0 - v1) < s_.jump_m) v = v0 + w * (v1 - v0);
+      if (std::isfinite(v0) && std::isfinite(v1) && std::abs(v0 - v1) < jump_m) v = v0 + w * (v1 - v0);
       else v = (w < 0.5 ? v0 : v1);
       if (!std::isfinite(v)) continue;  // the map shows nothing there: not common to both scans
-      const double e = std::abs(r - v);
-      const double u = e / (s_.sigma_m + s_.sigma_rel * r);  // in sigmas of the range noise
-      const double t = std::min(u, s_.gate);
-      sum += s_.norm == 2 ? t * t : t;
-      ++o.points;
-      if (u < s_.gate) {
-        ++o.inliers;
-        o.inlier_sq += e * e;
-        o.inlier_u += u;
-      }
+      e[n] = std::abs(r[k] - v);
+      d[n] = sigma_m + sigma_rel * r[k];
+      ++n;
     }
+    // Errors in sigmas of the range noise.
+    double* u = r;  // the ranges are no longer needed
+    for (std::size_t k = 0; k < n; ++k) u[k] = e[k] / d[k];
+    Objective o;
+    const double gate = s_.gate;
+    const bool squared = s_.norm == 2;
+    double sum = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double t = std::min(u[k], gate);
+      sum += squared ? t * t : t;
+      const bool inlier = u[k] < gate;
+      o.inliers += inlier;
+      o.inlier_sq += inlier ? e[k] * e[k] : 0.0;
+      o.inlier_u += inlier ? u[k] : 0.0;
+    }
+    o.points = static_cast<int>(n);
     if (o.points * static_cast<int>(stride_) >= s_.min_points) o.value = sum / o.points;
     return o;
   }
@@ -88,6 +111,8 @@ class ShiftObjective {
   const MatchSettings& s_;
   std::size_t stride_;
   double inv_inc_;
+  std::size_t m_;  // points used: every stride-th
+  mutable std::vector<double> r_, f_, e_, d_;  // per-point scratch of one evaluation
 };
 
 // Adaptive direct search: each axis tries a step either way; success moves and grows the
