@@ -292,18 +292,38 @@ std::vector<Candidate> coarse_start(const LikelihoodField& field, const std::vec
   return best;
 }
 
+// The scan's beams: their bearings in the sensor frame, and those bearings' unit vectors,
+// so that each re-cast turns them by the pose's heading instead of calling cos and sin.
+struct Beams {
+  std::size_t n;
+  double angle_min, increment;  // rad
+  std::vector<double> cos, sin;
+  Beams(std::size_t n_, double angle_min_, double increment_)
+      : n(n_), angle_min(angle_min_), increment(increment_), cos(n_), sin(n_) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a = angle_min + static_cast<double>(i) * increment;
+      cos[i] = std::cos(a);
+      sin[i] = std::sin(a);
+    }
+  }
+};
+
 // The pattern search with its re-casts from one start pose (steps 3 to 10 of Algorithm 1).
-MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, std::size_t n, double angle_min,
-                   double increment, double x, double y, double psi, const MatchSettings& s, bool bounded) {
+MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, const Beams& beams, double x, double y,
+                   double psi, const MatchSettings& s, bool bounded) {
+  const std::size_t n = beams.n;
+  const double angle_min = beams.angle_min, increment = beams.increment;
   MatchResult out;
   TrustRegion region{x, y, psi, x, y, psi};
   if (bounded) region.r_xy_m = s.refine_radius_xy_m, region.r_psi_rad = s.refine_radius_psi_rad;
-  std::vector<double> angles(n), virt(n);
+  std::vector<double> virt(n);
   double step[3] = {s.step_xy_m, s.step_xy_m, s.step_psi_rad};
   for (int pass = 0; pass <= s.recasts; ++pass) {
     // Step 3: the virtual scan at the current estimate, at the real scan's bearings.
-    for (std::size_t i = 0; i < n; ++i) angles[i] = psi + angle_min + static_cast<double>(i) * increment;
-    grid.virtual_scan(x, y, angles.data(), n, s.max_range_m, s.threshold, virt.data(), s.virtual_window_m, s.virtual_window_rel);
+    const double c = std::cos(psi), sn = std::sin(psi);
+    for (std::size_t i = 0; i < n; ++i)
+      virt[i] = grid.cast_one(x, y, c * beams.cos[i] - sn * beams.sin[i], sn * beams.cos[i] + c * beams.sin[i],
+                              s.max_range_m, s.threshold, s.virtual_window_m, s.virtual_window_rel);
     // Steps 5 to 10: search the shift.
     const std::size_t stride = static_cast<std::size_t>(std::max(1, s.first_stride >> pass));
     const ShiftObjective f(pts, virt, angle_min, increment, s, pass == s.recasts ? 1 : stride);
@@ -406,6 +426,7 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
     const double a = angle_min + static_cast<double>(i) * increment;
     pts.push_back({r * std::cos(a), r * std::sin(a)});
   }
+  const Beams beams(n, angle_min, increment);
   int iterations = 0;
   // A search from the guess first: when it ends with an error below coarse_skip_error the
   // guess was good, and the coarse start is not needed.
@@ -413,7 +434,7 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
   best.error = kInf;
   const bool coarse = (s.coarse_xy_m > 0.0 || s.coarse_psi_rad > 0.0) && field != nullptr && !field->empty();
   if (!coarse || s.coarse_skip_error > 0.0) {
-    best = refine(grid, pts, n, angle_min, increment, gx, gy, gpsi, s, false);
+    best = refine(grid, pts, beams, gx, gy, gpsi, s, false);
     iterations += best.iterations;
   }
   double coarse_score = -1.0;
@@ -422,12 +443,12 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
     const std::vector<Candidate> starts = coarse_start(*field, pts, gx, gy, gpsi, s);
     if (!starts.empty()) coarse_score = starts.front().score;
     for (const Candidate& c0 : starts) {
-      const MatchResult r = refine(grid, pts, n, angle_min, increment, c0.x, c0.y, c0.psi, s, true);
+      const MatchResult r = refine(grid, pts, beams, c0.x, c0.y, c0.psi, s, true);
       iterations += r.iterations;
       if (covered_error(r, pts.size(), s) < covered_error(best, pts.size(), s)) best = r;
     }
     if (starts.empty() && s.coarse_skip_error <= 0.0) {  // no coarse pose: the guess alone, once
-      best = refine(grid, pts, n, angle_min, increment, gx, gy, gpsi, s, false);
+      best = refine(grid, pts, beams, gx, gy, gpsi, s, false);
       iterations += best.iterations;
     }
   }
