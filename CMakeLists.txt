@@ -19,5 +19,5 @@ nanobind_add_module(_core NB_STATIC
   cpp/field.cpp
   cpp/heli.cpp
 )
-target_compile_options(_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-O3 -fno-math-errno -Wall -Wextra>)
+target_compile_options(_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-O3 -fno-math-errno -fno-trapping-math -Wall -Wextra>)
 install(TARGETS _core LIBRARY DESTINATION rotornav)
