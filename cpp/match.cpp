@@ -71,18 +71,20 @@ class ShiftObjective {
     std::size_t n = 0;
     for (std::size_t k = 0; k < m_; ++k) {
       const double fk = f[k];
-      if (!(fk >= 0.0 && fk <= n_last)) continue;  // outside the virtual field of view
-      const std::size_t i0 = static_cast<std::size_t>(fk);
+      const bool seen = fk >= 0.0 && fk <= n_last;  // inside the virtual field of view
+      const std::size_t i0 = seen ? static_cast<std::size_t>(fk) : 0;
       const std::size_t i1 = std::min(i0 + 1, last);
       const double w = fk - static_cast<double>(i0);
       const double v0 = virt[i0], v1 = virt[i1];
-      double v;
-      if (std::isfinite(v0) && std::isfinite(v1) && std::abs(v0 - v1) < jump_m) v = v0 + w * (v1 - v0);
-      else v = (w < 0.5 ? v0 : v1);
-      if (!std::isfinite(v)) continue;  // the map shows nothing there: not common to both scans
+      // Interpolate across a smooth surface, else take the nearer beam. An infinite (no map)
+      // neighbour makes the difference inf or NaN, so the test fails, as it should.
+      const bool smooth = std::abs(v0 - v1) < jump_m;
+      const double v = smooth ? v0 + w * (v1 - v0) : (w < 0.5 ? v0 : v1);
+      // Kept only where the map shows something: the points common to both scans. Written
+      // always and counted when kept, which needs no branch.
       e[n] = std::abs(r[k] - v);
       d[n] = sigma_m + sigma_rel * r[k];
-      ++n;
+      n += seen && std::isfinite(v);
     }
     // Errors in sigmas of the range noise.
     double* u = r;  // the ranges are no longer needed
