@@ -80,6 +80,23 @@ def test_bad_match_refuses_map_update(scene):
     assert not e2.matched and slam.grid._grid.hits_added == hits
 
 
+@pytest.mark.parametrize("key_distance_m, key_angle_deg, added", [
+    (0.0, 0.0, [True, True, True, True]),    # both 0: every good scan
+    (0.15, 0.0, [True, False, True, False]),  # by distance alone (the angle criterion unused)
+    (0.0, 4.0, [True, False, False, True]),   # by heading alone
+    (0.15, 4.0, [True, False, True, True]),   # either
+])
+def test_key_scans_enter_the_map(scene, key_distance_m, key_angle_deg, added):
+    world, truth, _ = scene
+    slam = Slam(SlamSettings(key_distance_m=key_distance_m, key_angle_deg=key_angle_deg))
+    # The seed, then 0.1 m on (0.1 from the last key), 0.1 m more (0.2), a 5 deg turn in place.
+    poses = [truth, truth.compose(Pose2(0.1, 0, 0)), truth.compose(Pose2(0.2, 0, 0)),
+             truth.compose(Pose2(0.2, 0, math.radians(5)))]
+    got = [slam.update(LASER.scan(world, p), p).map_updated for p in poses]
+    assert all(e.matched for e in slam.estimates)
+    assert got == added
+
+
 def test_velocities_from_consecutive_estimates(scene):
     world, truth, _ = scene
     slam = Slam(SlamSettings(key_distance_m=0, key_angle_deg=0))

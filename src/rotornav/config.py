@@ -122,7 +122,7 @@ class SlamSettings(_Settings):
     min_inliers: int = Field(50, ge=1, description="... and at least this many")
     key_distance_m: float = Field(0.0, ge=0, le=100, description="a good scan is added to the map when the pose moved this far since the last one added, m ...")
     map_range_max_m: float = Field(0.0, ge=0, le=1000, description="> 0: only beams shorter than this enter the map (all are matched): far returns are the noisiest and carry a heading error farthest, m; 0: all")
-    key_angle_deg: float = Field(0.0, ge=0, le=360, description="... or turned this much, deg; both 0 (the default, as in the paper): every good scan is added")
+    key_angle_deg: float = Field(0.0, ge=0, le=360, description="... or turned this much, deg; a criterion at 0 is not used, and both 0 (the default, as in the paper): every good scan is added")
     matcher: MatcherSettings = Field(default_factory=MatcherSettings)
 
 

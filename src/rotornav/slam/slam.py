@@ -83,11 +83,16 @@ class Slam:
         return last.pose.compose(Pose2(step.x * scale, step.y * scale, step.psi * scale))
 
     def _is_key(self, pose: Pose2) -> bool:
+        """Whether a good scan at ``pose`` enters the map: it moved key_distance_m or turned
+        key_angle_deg since the last one that did (a criterion set to 0 is not used; both 0:
+        every good scan)."""
         s = self.settings
-        if self._last_key is None:
+        if self._last_key is None or (s.key_distance_m <= 0 and s.key_angle_deg <= 0):
             return True
         d = self._last_key.between(pose)
-        return math.hypot(d.x, d.y) >= s.key_distance_m or abs(math.degrees(d.psi)) >= s.key_angle_deg
+        moved = s.key_distance_m > 0 and math.hypot(d.x, d.y) >= s.key_distance_m
+        turned = s.key_angle_deg > 0 and abs(math.degrees(d.psi)) >= s.key_angle_deg
+        return moved or turned
 
     def update(self, scan: LaserScan, guess: Pose2, max_shift_m: float | None = None) -> Estimate:
         """One step of Algorithm 1 and the map update; returns the estimate. With
