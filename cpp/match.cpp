@@ -380,37 +380,57 @@ void LikelihoodField::build(const HitGrid& grid, double cx, double cy, double re
   const std::int64_t y1 = std::min(static_cast<std::int64_t>(std::floor((cy + reach_m) / res_)) + 1, floor_div(ey1 + factor - 1, factor));
   nx_ = static_cast<int>(std::max<std::int64_t>(0, x1 - x0_));
   ny_ = static_cast<int>(std::max<std::int64_t>(0, y1 - y0_));
-  pooled_.clear();
-  v_.clear();
-  if (empty()) return;
+  if (empty()) {
+    v_.clear();
+    pooled_.clear();
+    return;
+  }
   constexpr int kBlur = 2;  // kernel radius in cells
   float kernel[2 * kBlur + 1][2 * kBlur + 1];
   for (int j = -kBlur; j <= kBlur; ++j)
     for (int i = -kBlur; i <= kBlur; ++i) kernel[j + kBlur][i + kBlur] = static_cast<float>(std::exp(-0.5 * (i * i + j * j)));
-  std::vector<std::uint8_t> occ(static_cast<std::size_t>(nx_) * ny_, 0);
-  grid.coarsen(factor, threshold, x0_, y0_, nx_, ny_, occ.data());
+  // The buffers keep their memory between builds: a fresh one costs its page faults.
+  occ_.assign(static_cast<std::size_t>(nx_) * ny_, 0);
+  grid.coarsen(factor, threshold, x0_, y0_, nx_, ny_, occ_.data());
   v_.assign(static_cast<std::size_t>(nx_) * ny_, 0.0f);
   for (int cyi = 0; cyi < ny_; ++cyi)
     for (int cxi = 0; cxi < nx_; ++cxi) {
-      if (!occ[static_cast<std::size_t>(cyi) * nx_ + cxi]) continue;
+      if (!occ_[static_cast<std::size_t>(cyi) * nx_ + cxi]) continue;
       for (int j = std::max(-kBlur, -cyi); j <= std::min(kBlur, ny_ - 1 - cyi); ++j)
         for (int i = std::max(-kBlur, -cxi); i <= std::min(kBlur, nx_ - 1 - cxi); ++i) {
           float& f = v_[static_cast<std::size_t>(cyi + j) * nx_ + cxi + i];
           f = std::max(f, kernel[j + kBlur][i + kBlur]);
         }
     }
-  // Level h from level h-1: the largest of the four blocks of half the size it covers.
+  // Level h from level h-1: the largest of the four blocks of half the size it covers. In
+  // the padded arrays (level h has 2^h - 1 cells of padding below) those four are the cells
+  // (i - half, j - half), (i, j - half), (i - half, j) and (i, j) of level h-1, 0 outside it:
+  // a maximum along rows, then along columns.
+  pooled_.resize(static_cast<std::size_t>(std::max(levels, 0)));
   for (int h = 1; h <= levels; ++h) {
-    const int half = 1 << (h - 1), pad = (1 << h) - 1, nx = nx_ + pad, ny = ny_ + pad;
-    std::vector<float> p(static_cast<std::size_t>(nx) * ny);
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        const int li = i - pad, lj = j - pad;  // the block's lowest corner in field cells
-        p[static_cast<std::size_t>(j) * nx + i] =
-            std::max(std::max(pooled(h - 1, li, lj), pooled(h - 1, li + half, lj)),
-                     std::max(pooled(h - 1, li, lj + half), pooled(h - 1, li + half, lj + half)));
-      }
-    pooled_.push_back(std::move(p));
+    const int half = 1 << (h - 1);
+    const int pnx = nx_ + half - 1, pny = ny_ + half - 1;  // level h-1, padded
+    const int nx = pnx + half, ny = pny + half;            // level h, padded
+    const float* prev = h == 1 ? v_.data() : pooled_[h - 2].data();
+    rows_.resize(static_cast<std::size_t>(nx) * pny);
+    for (int j = 0; j < pny; ++j) {
+      const float* in = prev + static_cast<std::size_t>(j) * pnx;
+      float* out = rows_.data() + static_cast<std::size_t>(j) * nx;
+      for (int i = 0; i < half; ++i) out[i] = in[i];
+      for (int i = half; i < pnx; ++i) out[i] = std::max(in[i - half], in[i]);
+      for (int i = pnx; i < nx; ++i) out[i] = in[i - half];
+    }
+    std::vector<float>& p = pooled_[h - 1];
+    p.resize(static_cast<std::size_t>(nx) * ny);
+    for (int j = 0; j < ny; ++j) {
+      float* out = p.data() + static_cast<std::size_t>(j) * nx;
+      const float* lo = j >= half ? rows_.data() + static_cast<std::size_t>(j - half) * nx : nullptr;
+      const float* hi = j < pny ? rows_.data() + static_cast<std::size_t>(j) * nx : nullptr;
+      if (lo && hi)
+        for (int i = 0; i < nx; ++i) out[i] = std::max(lo[i], hi[i]);
+      else
+        std::copy(lo ? lo : hi, (lo ? lo : hi) + nx, out);
+    }
   }
 }
 

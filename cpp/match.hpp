@@ -91,6 +91,8 @@ class LikelihoodField {
   int nx_ = 0, ny_ = 0;  // cells: the square clipped to the grid's extent
   std::vector<float> v_;
   std::vector<std::vector<float>> pooled_;  // levels 1.., each padded by 2^level - 1 cells below
+  std::vector<std::uint8_t> occ_;  // scratch of build: the coarsened grid ...
+  std::vector<float> rows_;        // ... and a level pooled along rows only
 };
 
 struct MatchResult {
