@@ -136,8 +136,9 @@ double HitGrid::cast_one(double ox, double oy, double dx, double dy, double max_
   auto cross = [](double o, double d, std::int64_t i, double size) {
     return d > 0 ? ((i + 1) * size - o) / d : d < 0 ? (i * size - o) / d : kInf;
   };
-  const double tdx = dx != 0.0 ? L / std::abs(dx) : kInf, tdy = dy != 0.0 ? L / std::abs(dy) : kInf;
   const double cdx = dx != 0.0 ? cell_ / std::abs(dx) : kInf, cdy = dy != 0.0 ? cell_ / std::abs(dy) : kInf;
+  // A tile is kTile cells, a power of two: the same values as L / |d|, without the division.
+  const double tdx = kTile * cdx, tdy = kTile * cdy;
   // Outer walk over tiles; inside a tile whose largest count reaches the threshold, an inner
   // walk over its cells. Empty tiles (most of free space) cost one step each.
   std::int64_t tx = std::clamp(cell_of(ox + dx * t0, L), tx0_, tx0_ + tnx_ - 1);
