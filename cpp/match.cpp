@@ -71,8 +71,8 @@ class ShiftObjective {
     std::size_t n = 0;
     for (std::size_t k = 0; k < m_; ++k) {
       const double fk = f[k];
-      const bool seen = fk >= 0.0 && fk <= n_last;  // inside the virtual field of view
-      const std::size_t i0 = seen ? static_cast<std::size_t>(fk) : 0;
+      const bool in_view = fk >= 0.0 && fk <= n_last;  // inside the virtual field of view
+      const std::size_t i0 = in_view ? static_cast<std::size_t>(fk) : 0;
       const std::size_t i1 = std::min(i0 + 1, last);
       const double w = fk - static_cast<double>(i0);
       const double v0 = virt[i0], v1 = virt[i1];
@@ -84,7 +84,7 @@ class ShiftObjective {
       // always and counted when kept, which needs no branch.
       e[n] = std::abs(r[k] - v);
       d[n] = sigma_m + sigma_rel * r[k];
-      n += seen && std::isfinite(v);
+      n += in_view && std::isfinite(v);
     }
     // Errors in sigmas of the range noise.
     double* u = r;  // the ranges are no longer needed
