@@ -19,5 +19,7 @@ nanobind_add_module(_core NB_STATIC
   cpp/field.cpp
   cpp/heli.cpp
 )
+# No errno from sqrt and no trapping floating point: the same IEEE results, but loops with
+# sqrt and selects (the matcher's objective) may vectorise.
 target_compile_options(_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-O3 -fno-math-errno -fno-trapping-math -Wall -Wextra>)
 install(TARGETS _core LIBRARY DESTINATION rotornav)

@@ -129,12 +129,7 @@ class Search {
     std::int32_t step[8];
     for (int k = 0; k < 8; ++k) step[k] = kDr[k] * W_ + kDc[k];
     relax(s_, s_ / W_, s_ % W_, -1, 0.0);
-    while (!open_.empty()) {
-      const std::int32_t u = open_.pop().v;
-      if (state_[u] & kClosed) continue;  // closed already: a stale entry
-      state_[u] |= kClosed;
-      ++out.expanded;
-      if (u == t_) return;
+    for (std::int32_t u; (u = expand_next(out)) >= 0;) {
       const double gu = g_[u];
       const int ur = u / W_, uc = u % W_;
       for (int k = 0; k < 8; ++k) {
@@ -157,12 +152,7 @@ class Search {
   // one. It expands far fewer nodes than A* and finds paths of the same, optimal, length.
   void run_jump(AStarResult& out) {
     relax(s_, s_ / W_, s_ % W_, -1, 0.0);
-    while (!open_.empty()) {
-      const std::int32_t u = open_.pop().v;
-      if (state_[u] & kClosed) continue;
-      state_[u] |= kClosed;
-      ++out.expanded;
-      if (u == t_) return;
+    for (std::int32_t u; (u = expand_next(out)) >= 0;) {
       const std::int32_t p = parent_[u];
       int dirs[8][2], nd = 0;
       auto add = [&](int a, int b) { dirs[nd][0] = a; dirs[nd][1] = b; ++nd; };
@@ -215,6 +205,19 @@ class Search {
  private:
   static constexpr int kDr[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   static constexpr int kDc[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+
+  // Takes the best open cell, skipping stale entries, and closes it: the cell to expand, or
+  // -1 once the goal is closed or the open list is empty.
+  std::int32_t expand_next(AStarResult& out) {
+    while (!open_.empty()) {
+      const std::int32_t u = open_.pop().v;
+      if (state_[u] & kClosed) continue;  // closed already: a stale entry
+      state_[u] |= kClosed;
+      ++out.expanded;
+      return u == t_ ? -1 : u;
+    }
+    return -1;
+  }
 
   // The heuristic at padded cell (r, c).
   double h(int r, int c) const {
@@ -280,10 +283,11 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
   // The raster with a blocked border of one cell, so that no step needs a bounds check.
   const int W = cols + 2;
   const std::size_t n = static_cast<std::size_t>(rows + 2) * W;
-  ws.state.assign(n, 1);
-  for (int r = 0; r < rows; ++r)
-    std::copy(blocked + static_cast<std::size_t>(r) * cols, blocked + static_cast<std::size_t>(r + 1) * cols,
-              ws.state.begin() + static_cast<std::ptrdiff_t>((r + 1) * W + 1));
+  ws.state.assign(n, kBlocked);
+  for (int r = 0; r < rows; ++r)  // any non-zero input is blocked; the other state bits start clear
+    std::transform(blocked + static_cast<std::size_t>(r) * cols, blocked + static_cast<std::size_t>(r + 1) * cols,
+                   ws.state.begin() + static_cast<std::ptrdiff_t>((r + 1) * W + 1),
+                   [](std::uint8_t b) { return b != 0 ? kBlocked : std::uint8_t{0}; });
   if (ws.g.size() < n) {
     ws.g.resize(n);
     ws.parent.resize(n);

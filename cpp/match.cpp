@@ -440,15 +440,14 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
   if (n < 2) throw std::invalid_argument("a scan needs at least two beams to match");
   if (s.threshold == 0) throw std::invalid_argument("match threshold must be at least 1 hit");
   // Step 2: the real scan's valid points, in the sensor frame.
+  const Beams beams(n, angle_min, increment);
   std::vector<Point> pts;
   pts.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double r = ranges[i];
     if (!std::isfinite(r) || r < range_min || r > range_max) continue;
-    const double a = angle_min + static_cast<double>(i) * increment;
-    pts.push_back({r * std::cos(a), r * std::sin(a)});
+    pts.push_back({r * beams.cos[i], r * beams.sin[i]});
   }
-  const Beams beams(n, angle_min, increment);
   int iterations = 0;
   // A search from the guess first: when it ends with an error below coarse_skip_error the
   // guess was good, and the coarse start is not needed.

@@ -66,6 +66,19 @@ def test_astar_equals_brute_force_dijkstra(seed, jump_points):
                     astar(blocked, (0, 0), (r, c), heuristic, jump_points)
 
 
+def test_core_astar_takes_any_non_zero_cell_as_blocked():
+    """The C++ search's contract: 0 is free, any other value blocked. A wall written with 2s
+    must be walked round, at the length the brute-force Dijkstra finds for it."""
+    from rotornav import _core
+
+    b = np.zeros((5, 5), np.uint8)
+    b[0:4, 2] = 2
+    for jump in (False, True):
+        found, length, cells, _ = _core.astar(b, 0, 0, 0, 4, 1, jump)
+        assert found and length == pytest.approx(dijkstra(b != 0)[(0, 4)], abs=1e-9)
+        assert not b[tuple(cells.T)].any()
+
+
 def test_astar_against_moving_ai_optimal_lengths(shared_data):
     """A seeded sample of every shared Moving AI scenario file (10 problems and the last,
     longest one): the A* and jump-point lengths equal the optimal length within 1e-2 (the
