@@ -95,7 +95,7 @@ class MatcherSettings(_Settings):
     min_points: int = Field(20, ge=3, le=100000, description="fewer points common to both scans: no match")
     virtual_window_m: float = Field(0.06, ge=0, le=1, description="0 (with virtual_window_rel 0): a virtual ray ends at the first hit cell, as in the paper; > 0: at the hit-weighted middle of the cells within this depth, m")
     virtual_window_rel: float = Field(0.25, ge=0, le=1, description="... plus this fraction of the range: a wall thickened by range noise is crossed whole")
-    recasts: int = Field(2, ge=0, le=10, description="re-cast the virtual scan at the improved estimate and search again this often; 0 is the paper's Algorithm 1")
+    recasts: int = Field(1, ge=0, le=10, description="re-cast the virtual scan at the improved estimate and search again this often; 0 is the paper's Algorithm 1 (one re-cast: as accurate as two in the simulated flights and missions, and a third faster)")
     recast_xy_m: float = Field(0.002, ge=0, le=1, description="no re-cast after a pass that moved less than this, m ...")
     recast_psi_deg: float = Field(0.03, ge=0, le=10, description="... and turned less than this, deg")
     coarse_xy_m: float = Field(0.3, ge=0, le=10, description="half-width of the correlative coarse start in x and y, m; 0 turns it off")

@@ -30,6 +30,7 @@ LOG_PRESET = {
             "min_points": 20,
             "virtual_window_m": 0.1,
             "virtual_window_rel": 0.0,
+            "recasts": 2,  # key-framed scans move far: with one re-cast mit-csail matched 84 % instead of 100 %
             "coarse_xy_m": 1.5,
             "coarse_psi_deg": 100.0,
             "coarse_res_m": 0.05,
