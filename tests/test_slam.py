@@ -228,3 +228,77 @@ def test_refinement_stays_in_its_trust_region(scene):
     assert math.hypot(bounded.pose.x - guess.x, bounded.pose.y - guess.y) <= 0.1 * math.sqrt(2) + 0.05 + 1e-9
     free = ScanMatcher(**common).match(scan, guess, grid)
     assert math.hypot(free.pose.x - guess.x, free.pose.y - guess.y) > 0.2
+
+
+def _mapped(world, pose, rng=None, scans=3):
+    """A Slam whose map holds a few scans of ``world`` taken at ``pose`` (noiseless without rng)."""
+    slam = Slam()
+    for _ in range(scans):
+        slam.grid.integrate(LASER.scan(world, pose, rng), pose)
+    return slam
+
+
+def test_match_covariance_is_long_along_a_corridor_and_round_in_a_room():
+    from rotornav.world.world import World
+
+    # A corridor 2 m wide and 100 m long, the vehicle in its middle heading along it: no
+    # wall end within the laser's 30 m, so only the cross-track position is observable.
+    corridor = World(np.array([[-50, -1, 50, -1], [-50, 1, 50, 1]], dtype=float))
+    pose = Pose2(0.0, 0.0, 0.3)  # turned 17 deg, so that the axes are not the grid's
+    slam = _mapped(corridor, pose)
+    cov = slam.match_covariance(LASER.scan(corridor, pose), pose)
+    vals, vecs = np.linalg.eigh(cov)
+    # The major axis lies along the corridor (x) within 2 deg, and it is at least 10 times
+    # longer than the minor. Not infinitely: the 10 mm cells make a grazing beam's virtual
+    # range step as the pose slides along the wall, which reads as along-track information
+    # (measured: 4.9 cm against 3.4 mm, a ratio of 14).
+    assert abs(vecs[1, 1]) < math.sin(math.radians(2.0))
+    assert math.sqrt(vals[1] / vals[0]) > 10
+    # The minor axis, across: 2 x (1 cm + 1.5 % of 1 m to 3 m) over some 500 side-wall beams,
+    # with the 3 mm floor: between 3 and 6 mm.
+    assert 0.003 <= math.sqrt(vals[0]) < 0.006
+    # In a closed 4 x 3 m room every direction is observed: the ellipse is nearly round.
+    room = World(np.array([[0, 0, 4, 0], [4, 0, 4, 3], [4, 3, 0, 3], [0, 3, 0, 0]], dtype=float))
+    pose = Pose2(1.5, 1.2, 0.4)
+    slam = _mapped(room, pose)
+    vals = np.linalg.eigvalsh(slam.match_covariance(LASER.scan(room, pose), pose))
+    assert math.sqrt(vals[1] / vals[0]) < 2 and math.sqrt(vals[1]) < 0.006
+
+
+def test_fusion_keeps_the_prediction_along_a_corridor_and_the_scan_across():
+    from rotornav.world.world import World
+
+    corridor = World(np.array([[-50, -1, 50, -1], [-50, 1, 50, 1]], dtype=float))
+    truth = Pose2(0.0, 0.0, 0.0)
+    rng = np.random.default_rng(3)
+    scan = LASER.scan(corridor, truth, rng)
+    guess = Pose2(0.05, 0.05, 0.0)  # 5 cm ahead and 5 cm to the side of the truth
+
+    def fused(prior_m):
+        slam = _mapped(corridor, truth)
+        return slam, slam.update(scan, guess, guess_cov=prior_m ** 2 * np.eye(2))
+
+    slam, e = fused(0.02)
+    assert e.matched and e.covariance is not None
+    # The Kalman update written out per axis, x' = g + p^2 / (p^2 + r^2) (z - g) with r^2
+    # the match covariance's diagonal: the axes are the corridor's, so the covariance is
+    # nearly diagonal (correlation below 0.05; measured 0.018), which the 0.5 mm allows for.
+    r = _mapped(corridor, truth).match_covariance(scan, e.match.pose)  # on the map before the update
+    assert abs(r[0, 1]) < 0.05 * math.sqrt(r[0, 0] * r[1, 1])
+    z = e.match.pose
+    for axis, (g, m, got) in enumerate([(guess.x, z.x, e.pose.x), (guess.y, z.y, e.pose.y)]):
+        k = 0.02 ** 2 / (0.02 ** 2 + r[axis, axis])
+        assert got == pytest.approx(g + k * (m - g), abs=5e-4)
+    # Across the corridor the scan is far surer than the guess: y lands within 1 cm of the
+    # truth; along it the fused x moves less than a fifth of the way from the guess to the
+    # match (the gain there is about (2 cm)^2 / ((2 cm)^2 + (4.9 cm)^2) = 0.14).
+    assert abs(e.pose.y - truth.y) < 0.01
+    assert abs(e.pose.x - guess.x) <= 0.2 * abs(z.x - guess.x) + 1e-9
+    assert e.covariance[1, 1] < 0.1 * 0.02 ** 2 and e.covariance[0, 0] > 0.8 * 0.02 ** 2
+    # The limits: a prior of zero keeps the guess exactly, a vast one takes the match.
+    _, e0 = fused(0.0)
+    assert (e0.pose.x, e0.pose.y) == (guess.x, guess.y)
+    _, big = fused(1e3)
+    assert big.pose.x == pytest.approx(big.match.pose.x, abs=1e-6) and big.pose.y == pytest.approx(big.match.pose.y, abs=1e-6)
+    with pytest.raises(ValueError, match="2 x 2"):
+        slam.update(scan, guess, guess_cov=np.eye(3))

@@ -123,6 +123,9 @@ class SlamSettings(_Settings):
     key_distance_m: float = Field(0.0, ge=0, le=100, description="a good scan is added to the map when the pose moved this far since the last one added, m ...")
     map_range_max_m: float = Field(0.0, ge=0, le=1000, description="> 0: only beams shorter than this enter the map (all are matched): far returns are the noisiest and carry a heading error farthest, m; 0: all")
     key_angle_deg: float = Field(0.0, ge=0, le=360, description="... or turned this much, deg; a criterion at 0 is not used, and both 0 (the default, as in the paper): every good scan is added")
+    fusion_scale: float = Field(2.0, gt=0, le=100, description="a match's position covariance, when fused with a predicted guess, is its beams' information inverted times this squared: on the bench's 200 matches the errors are about twice what the information alone promises")
+    fusion_floor_m: float = Field(0.003, ge=0, le=1, description="... plus this squared on each axis, m: the map's own error")
+    fusion_step_m: float = Field(0.1, gt=0, le=1, description="step of the virtual scans whose range differences give that information, m: shorter steps see the map's noise, not the walls")
     matcher: MatcherSettings = Field(default_factory=MatcherSettings)
 
 
@@ -290,6 +293,7 @@ class MissionSettings(_Settings):
     hover_speed_mps: float = Field(0.1, gt=0, le=2, description="the vehicle counts as hovering below this speed (estimated), m/s")
     recover_matches: int = Field(3, ge=1, le=100, description="after a failed match: good matches in a row, in hover, before the flight resumes")
     lost_after_s: float = Field(10.0, gt=0, le=600, description="outcome lost when SLAM has not matched for this long, s")
+    prediction_std_m: float = Field(0.0, ge=0, le=10, description="> 0: the onboard prediction's position error grows by this (one sigma, each axis) per SLAM period, and a match is fused with the prediction by their covariances (Slam.fuse); 0: the match replaces the prediction, as in the paper, m")
     velocity_gain: float = Field(0.3, gt=0, le=1, description="share of a SLAM position innovation, per step, that corrects the onboard velocity estimate")
     attitude_noise_deg: float = Field(0.1, ge=0, le=10, description="the stabiliser's attitude sensing, one sigma, deg (assumption: the paper's stabilisation system senses attitude and rates)")
     rate_noise_deg_s: float = Field(0.5, ge=0, le=100, description="... and its rate sensing, one sigma, deg/s")
