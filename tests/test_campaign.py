@@ -28,6 +28,12 @@ def test_wilson_interval_against_the_formula():
     lo, hi = wilson(7, 10)
     assert lo == pytest.approx(0.3968, abs=1e-4) and hi == pytest.approx(0.8922, abs=1e-4)
     assert wilson(0, 5)[0] == 0.0 and wilson(5, 5)[1] == 1.0
+    # The interval holds the rate for every count up to 100 runs: at 6 of 6 rounding once put
+    # the upper bound just below 1, and the success figure's error bar went negative.
+    for n in range(1, 101):
+        for k in range(n + 1):
+            lo, hi = wilson(k, n)
+            assert 0.0 <= lo <= k / n <= hi <= 1.0, (k, n)
 
 
 def test_local_campaign_writes_results_and_summary(tmp_path):

@@ -352,7 +352,9 @@ def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
     p = successes / n
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    # At p = 0 or 1 a bound is p itself, which rounding can put a hair on the wrong side
+    # of (6 of 6 gave 0.9999999999999999): the interval always holds the rate.
+    return (min(p, max(0.0, centre - half)), max(p, min(1.0, centre + half)))
 
 
 def varied(campaign: Campaign) -> list[str]:
