@@ -230,6 +230,28 @@ def test_refinement_stays_in_its_trust_region(scene):
     assert math.hypot(free.pose.x - guess.x, free.pose.y - guess.y) > 0.2
 
 
+def test_coarse_pose_that_confirms_the_guess_is_not_searched_again(scene):
+    # A guess 3 cm and 1 deg off: the search from it ends at the truth, and the coarse start
+    # (forced to run by a skip error no search reaches) finds its best lattice pose within
+    # one lattice step of there. That pose is not searched again: the same pose, from the
+    # same number of evaluations, as with no coarse start at all.
+    world, truth, grid = scene
+    scan = LASER.scan(world, truth)
+    guess = truth.compose(Pose2(0.03, -0.02, math.radians(1.0)))
+    forced = ScanMatcher(coarse_skip_error=1e-6).match(scan, guess, grid)
+    alone = ScanMatcher(coarse_xy_m=0, coarse_psi_deg=0).match(scan, guess, grid)
+    assert forced.coarse_score >= 0 and alone.coarse_score == -1
+    assert forced.pose == alone.pose and forced.iterations == alone.iterations
+    # From a guess 0.28 m and 4 deg off, the search alone ends in a wrong minimum (measured
+    # 0.30 m off); the coarse pose lies far from there, so it is searched too and wins
+    # (measured 0.5 mm off, from 280 evaluations against 158).
+    far = truth.compose(Pose2(0.2, 0.2, math.radians(-4.0)))
+    f2 = ScanMatcher(coarse_skip_error=1e-6).match(scan, far, grid)
+    a2 = ScanMatcher(coarse_xy_m=0, coarse_psi_deg=0).match(scan, far, grid)
+    assert math.hypot(a2.pose.x - truth.x, a2.pose.y - truth.y) > 0.1
+    assert math.hypot(f2.pose.x - truth.x, f2.pose.y - truth.y) < 0.005 and f2.iterations > a2.iterations
+
+
 def _mapped(world, pose, rng=None, scans=3):
     """A Slam whose map holds a few scans of ``world`` taken at ``pose`` (noiseless without rng)."""
     slam = Slam()
