@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rotornav.config import Settings
-from rotornav.geometry import Pose2, wrap_angle
+from rotornav.geometry import Pose2, polyline_length, wrap_angle
 from rotornav.planning.field import path_clear
 from rotornav.planning.planner import PathPlanner, Plan, optimal_length
 from rotornav.planning.astar import NoPathError
@@ -49,7 +49,7 @@ class Exploration:
 
     @property
     def flown_length_m(self) -> float:
-        return float(np.sum(np.hypot(*np.diff(self.flown[:, 1:3], axis=0).T))) if len(self.flown) > 1 else 0.0
+        return polyline_length(self.flown[:, 1:3])
 
     def summary(self) -> dict:
         return {

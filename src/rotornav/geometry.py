@@ -12,6 +12,12 @@ from dataclasses import dataclass
 import numpy as np
 
 
+def polyline_length(xy) -> float:
+    """Length of the polyline through the points ``xy`` (K x 2, m); 0 for fewer than two."""
+    xy = np.asarray(xy, dtype=float)
+    return float(np.sum(np.hypot(*np.diff(xy[:, :2], axis=0).T))) if len(xy) > 1 else 0.0
+
+
 def wrap_angle(angle_rad):
     """Wraps an angle in rad (a float or a numpy array) into [-pi, pi)."""
     return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi

@@ -23,7 +23,7 @@ from rotornav.config import CONTROL_NAMES, Settings
 from rotornav.control import reference as ref_
 from rotornav.control.estimator import OnboardEstimate
 from rotornav.control.inverse_simulation import InverseSimulation, tracking_target
-from rotornav.geometry import Pose2, wrap_angle
+from rotornav.geometry import Pose2, polyline_length, wrap_angle
 from rotornav.planning.astar import NoPathError
 from rotornav.planning.field import path_clear
 from rotornav.planning.planner import PathPlanner, Plan, optimal_length
@@ -84,7 +84,7 @@ class MissionResult:
     @property
     def flown_length_m(self) -> float:
         xy = np.column_stack((self.telemetry["x"], self.telemetry["y"]))
-        return float(np.sum(np.hypot(*np.diff(xy, axis=0).T))) if len(xy) > 1 else 0.0
+        return polyline_length(xy)
 
     def slam_errors(self) -> tuple[np.ndarray, np.ndarray]:
         """Position (m) and heading (deg) errors of each SLAM estimate after the seeding scan."""

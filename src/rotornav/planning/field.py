@@ -9,7 +9,7 @@ import numpy as np
 
 from rotornav import _core
 from rotornav.config import PlannerSettings
-from rotornav.geometry import Pose2
+from rotornav.geometry import Pose2, polyline_length
 from rotornav.slam.grid import OccupancyGrid
 
 
@@ -33,7 +33,7 @@ class FieldPath:
 
     @property
     def length_m(self) -> float:
-        return float(np.sum(np.hypot(*np.diff(self.states[:, :2], axis=0).T))) if len(self.states) > 1 else 0.0
+        return polyline_length(self.states[:, :2])
 
 
 class PotentialField:
