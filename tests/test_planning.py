@@ -191,30 +191,24 @@ def test_unreachable_and_reached():
     assert near.status == "reached"
 
 
-def test_a_door_closed_by_a_few_stray_hits_is_taken_rather_than_a_long_way_round():
-    # A wall at x = 4 from y = -10 to 10 (hit 8 times per cell: seen up close) with a door
-    # 1.2 m wide at y = 0, and in the doorway two cells hit twice each (range noise of far
-    # beams at the jambs). With the stray hits the door is closed for A*, and the way round
-    # the wall's end through the unknown is some 22 m against 8 m through the door.
-    def grid_with_door():
-        grid = OccupancyGrid()
-        for y in np.arange(-10.0, 10.0, 0.005):
-            if abs(y) > 0.6:
-                grid.add_hits(4.0, y, 8)
-        grid.add_hits(4.0, -0.2, 2)
-        grid.add_hits(4.0, 0.25, 2)
-        return grid
 
+def test_a_path_found_past_sparse_hits_is_kept_while_the_map_stands():
+    # A closed wall at x = 4 whose doorway (y from -0.6 to 0.6) holds cells hit twice: only
+    # the last fallback, which counts cells hit four times obstacle_hits, finds a way, and
+    # the path is checked on that grid, so an unchanged map does not replan it each cycle.
+    grid = OccupancyGrid()
+    for y in np.arange(-20.0, 20.0, 0.005):
+        grid.add_hits(4.0, y, 2 if abs(y) < 0.6 else 9)
+    for x in np.arange(-20.0, 20.0, 0.005):  # a box round it all: no way through the unknown
+        for y in (-20.0, 20.0):
+            grid.add_hits(x, y, 9)
+    for y in np.arange(-20.0, 20.0, 0.005):
+        grid.add_hits(-20.0, y, 9)
+        grid.add_hits(20.0, y, 9)
+    planner = PathPlanner(PlannerSettings(), 0.276)
     start, goal = Pose2(0.0, 0.0, 0.0), (8.0, 0.0)
-    through = PathPlanner(PlannerSettings(), 0.276).step(grid_with_door(), start, goal)
-    assert through.status in ("flying", "turn")
-    assert np.abs(through.waypoints[:, 1]).max() < 0.6  # straight through the doorway
-    # With the rule off (detour_ratio 0) the plan goes round the wall's end, past y = 10.
-    round_ = PathPlanner(PlannerSettings(detour_ratio=0.0), 0.276).step(grid_with_door(), start, goal)
-    assert np.abs(round_.waypoints[:, 1]).max() > 10.0
-    # A door truly shut (the same cells hit as often as the wall) is not taken.
-    grid = grid_with_door()
-    for y in np.arange(-0.6, 0.6, 0.005):
-        grid.add_hits(4.0, y, 8)
-    shut = PathPlanner(PlannerSettings(), 0.276).step(grid, start, goal)
-    assert np.abs(shut.waypoints[:, 1]).max() > 10.0
+    first = planner.step(grid, start, goal)
+    assert first.status in ("flying", "turn") and first.replanned
+    assert np.abs(first.waypoints[:, 1]).max() < 0.6  # through the doorway
+    again = planner.step(grid, start, goal)
+    assert not again.replanned and planner.replans == 1

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rotornav.config import PlannerSettings
-from rotornav.geometry import Pose2, polyline_length, wrap_angle
+from rotornav.geometry import Pose2, wrap_angle
 from rotornav.planning.astar import NoPathError, astar
 from rotornav.planning.field import FieldPath, PotentialField, path_clear, segment_clear
 from rotornav.slam.grid import CoarseGrid, OccupancyGrid
@@ -59,7 +59,7 @@ class PathPlanner:
         self.replans = 0
         self.blocked_replans = 0  # of them, those forced by a new obstacle across the path
         self._path: np.ndarray | None = None  # current A* path, cell centres (m)
-        self._grid_args: tuple[float | None, int | None] = (None, None)  # (margin, hits) it was planned with
+        self._grid_args: tuple[float | None, int] = (None, self.settings.obstacle_hits)  # (margin, hits) it was planned with
 
     def coarse_grid(self, grid: OccupancyGrid, pose: Pose2, goal, margin_m: float | None = None,
                     hits: int | None = None) -> tuple[CoarseGrid, CoarseGrid]:
@@ -132,7 +132,7 @@ class PathPlanner:
         empty = np.zeros((0, 2))
         if math.hypot(goal[0] - pose.x, goal[1] - pose.y) <= s.goal_tolerance_m:
             return Plan("reached", f"within {s.goal_tolerance_m} m of the goal", empty, None, None, False)
-        # The path is checked on the grid it was planned on (see below: it may ignore sparse hits).
+        # The path is checked on the grid it was planned on: a fallback's (below) ignores sparse hits.
         raw, coarse = self.coarse_grid(grid, pose, goal, *self._grid_args)
         replanned = False
         blocked_before = self._path is not None and self._path_blocked(coarse, pose)
@@ -141,9 +141,11 @@ class PathPlanner:
             # With the margin; then the bare disc; then only cells hit four times as often
             # (stray far hits filtered): the goal is out of reach when even that has no path.
             self._path = None
-            dense = 4 * s.obstacle_hits
-            for margin, hits in ((None, s.obstacle_hits), (0.0, s.obstacle_hits), (0.0, dense)):
-                raw, coarse = self.coarse_grid(grid, pose, goal, margin, hits)
+            have = self._grid_args  # the grids raw and coarse were made with
+            for margin, hits in ((None, s.obstacle_hits), (0.0, s.obstacle_hits), (0.0, 4 * s.obstacle_hits)):
+                if (margin, hits) != have:
+                    raw, coarse = self.coarse_grid(grid, pose, goal, margin, hits)
+                    have = (margin, hits)
                 try:
                     self._path, self._grid_args = self._astar(raw, coarse, pose, goal), (margin, hits)
                     break
@@ -152,18 +154,6 @@ class PathPlanner:
             if self._path is None:
                 return Plan("unreachable", "the known map leaves no way to the goal for the vehicle's disc", empty,
                             None, None, True, coarse=coarse)
-            if self._grid_args[1] != dense:
-                # A few stray hits at a door's edges (range noise of far beams) can close it and
-                # send the vehicle round through the unknown: when the way past the sparse cells
-                # is less than detour_ratio of the way round them, it is taken. Walls seen up
-                # close collect many hits, so a real one blocks that way again on approach.
-                raw_d, coarse_d = self.coarse_grid(grid, pose, goal, self._grid_args[0], dense)
-                try:
-                    short = self._astar(raw_d, coarse_d, pose, goal)
-                    if polyline_length(short) < s.detour_ratio * polyline_length(self._path):
-                        self._path, self._grid_args, raw, coarse = short, (self._grid_args[0], dense), raw_d, coarse_d
-                except NoPathError:
-                    pass
             self.replans += 1
             self.blocked_replans += blocked_before
             replanned = True
