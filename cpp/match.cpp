@@ -463,11 +463,12 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
     // The coarse start's best poses; the one whose search ends lowest wins.
     const std::vector<Candidate> starts = coarse_start(*field, pts, gx, gy, gpsi, s);
     if (!starts.empty()) coarse_score = starts.front().score;
+    const MatchResult from_guess = best;  // error +inf when the search from the guess did not run
     for (const Candidate& c0 : starts) {
       // A coarse pose within one lattice step of where the search from the guess ended
       // confirms it: a search from there would end in the same place.
-      if (std::isfinite(best.error) && std::hypot(c0.x - best.x, c0.y - best.y) <= field->res_m() &&
-          std::abs(std::remainder(c0.psi - best.psi, 2 * M_PI)) <= s.coarse_res_psi_rad)
+      if (std::isfinite(from_guess.error) && std::hypot(c0.x - from_guess.x, c0.y - from_guess.y) <= field->res_m() &&
+          std::abs(std::remainder(c0.psi - from_guess.psi, 2 * M_PI)) <= s.coarse_res_psi_rad)
         continue;
       const MatchResult r = refine(grid, pts, beams, c0.x, c0.y, c0.psi, s, true);
       iterations += r.iterations;
