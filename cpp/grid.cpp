@@ -31,7 +31,7 @@ HitGrid::HitGrid(double cell_m) : cell_(cell_m) {
 }
 
 HitGrid::HitGrid(const HitGrid& o)
-    : cell_(o.cell_), tx0_(o.tx0_), ty0_(o.ty0_), tnx_(o.tnx_), tny_(o.tny_), tiles_(o.tiles_.size()),
+    : cell_(o.cell_), free_ratio_(o.free_ratio_), free_margin_m_(o.free_margin_m_), free_margin_rel_(o.free_margin_rel_), free_min_incidence_rad_(o.free_min_incidence_rad_), tx0_(o.tx0_), ty0_(o.ty0_), tnx_(o.tnx_), tny_(o.tny_), tiles_(o.tiles_.size()),
       any_hit_(o.any_hit_), hits_added_(o.hits_added_), min_ix_(o.min_ix_), min_iy_(o.min_iy_), max_ix_(o.max_ix_), max_iy_(o.max_iy_) {
   for (std::size_t k = 0; k < tiles_.size(); ++k)
     if (o.tiles_[k]) tiles_[k] = std::make_unique<Tile>(*o.tiles_[k]);
@@ -90,6 +90,16 @@ std::uint16_t HitGrid::count(std::int64_t ix, std::int64_t iy) const {
   return t->c[ly * kTile + lx];
 }
 
+void HitGrid::set_free_space(double free_ratio, double margin_m, double margin_rel, double min_incidence_rad) {
+  if (!(free_ratio >= 0.0) || !(margin_m >= 0.0) || !(margin_rel >= 0.0) || !(min_incidence_rad >= 0.0) ||
+      !(min_incidence_rad < 1.5707963267948966) || !std::isfinite(free_ratio + margin_m + margin_rel))
+    throw std::invalid_argument("free-space ratio and margins must be finite and non-negative, the incidence in [0, pi/2)");
+  free_ratio_ = free_ratio;
+  free_margin_m_ = margin_m;
+  free_margin_rel_ = margin_rel;
+  free_min_incidence_rad_ = min_incidence_rad;
+}
+
 void HitGrid::add_hits(std::int64_t ix, std::int64_t iy, std::uint32_t n) {
   if (n == 0) return;
   hits_added_ += n;
@@ -121,60 +131,60 @@ std::size_t HitGrid::integrate(double x, double y, double psi, double angle_min,
     add_hits(cell_of(x + r * std::cos(a), cell_), cell_of(y + r * std::sin(a), cell_), 1);
     ++added;
   }
+  if (free_ratio_ > 0.0) {  // after the hits, so that this scan's own tiles exist
+    auto valid = [&](std::size_t i) { return std::isfinite(ranges[i]) && ranges[i] >= range_min && ranges[i] <= range_max; };
+    constexpr std::size_t k = 4;  // the incidence from the returns k beams either side: less noisy than the next ones
+    const double max_cot = free_min_incidence_rad_ > 0.0 ? 1.0 / std::tan(free_min_incidence_rad_) : kInf;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = ranges[i];
+      if (!valid(i)) continue;
+      if (std::isfinite(max_cot)) {
+        if (i < k || i + k >= n || !valid(i - k) || !valid(i + k)) continue;
+        // |dr/dtheta| / r is the cotangent of the incidence angle: a beam that grazes a
+        // surface runs along its noisy band before it ends, and would wear it away.
+        if (std::abs(ranges[i + k] - ranges[i - k]) / (2.0 * k * std::abs(increment) * r) > max_cot) continue;
+      }
+      const double a = psi + angle_min + static_cast<double>(i) * increment;
+      cross(x, y, std::cos(a), std::sin(a), r - free_margin_m_ - free_margin_rel_ * r);
+    }
+  }
   return added;
 }
 
-double HitGrid::cast_one(double ox, double oy, double dx, double dy, double max_range_m,
-                         std::uint16_t threshold, double window_m, double window_rel) const {
-  if (tnx_ == 0 || !(max_range_m > 0.0)) return kInf;
+template <class Enter, class Visit>
+void HitGrid::walk(double ox, double oy, double dx, double dy, double t1, double& t_limit, Enter&& enter,
+                   Visit&& visit) const {
+  if (tnx_ == 0 || !(t1 > 0.0)) return;
   const double L = cell_ * kTile;  // tile side, m
-  double t0 = 0.0, t1 = max_range_m;
-  if (!clip_ray_to_box(ox, oy, dx, dy, tx0_ * L, ty0_ * L, (tx0_ + tnx_) * L, (ty0_ + tny_) * L, t0, t1))
-    return kInf;
+  double t0 = 0.0;
+  if (!clip_ray_to_box(ox, oy, dx, dy, tx0_ * L, ty0_ * L, (tx0_ + tnx_) * L, (ty0_ + tny_) * L, t0, t1)) return;
   const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
   // Parameter t at which the ray crosses the far side of index i along one axis (spacing `size`).
-  auto cross = [](double o, double d, std::int64_t i, double size) {
+  auto far_side = [](double o, double d, std::int64_t i, double size) {
     return d > 0 ? ((i + 1) * size - o) / d : d < 0 ? (i * size - o) / d : kInf;
   };
   const double cdx = dx != 0.0 ? cell_ / std::abs(dx) : kInf, cdy = dy != 0.0 ? cell_ / std::abs(dy) : kInf;
   // A tile is kTile cells, a power of two: the same values as L / |d|, without the division.
   const double tdx = kTile * cdx, tdy = kTile * cdy;
-  // Outer walk over tiles; inside a tile whose largest count reaches the threshold, an inner
-  // walk over its cells. Empty tiles (most of free space) cost one step each.
+  // Outer walk over tiles; inside an accepted tile, an inner walk over its cells. Skipped
+  // tiles (most of free space) cost one step each.
   std::int64_t tx = std::clamp(cell_of(ox + dx * t0, L), tx0_, tx0_ + tnx_ - 1);
   std::int64_t ty = std::clamp(cell_of(oy + dy * t0, L), ty0_, ty0_ + tny_ - 1);
-  double tmx = cross(ox, dx, tx, L), tmy = cross(oy, dy, ty, L);
+  double tmx = far_side(ox, dx, tx, L), tmy = far_side(oy, dy, ty, L);
   double t_enter = t0;
-  bool found = false;                            // the first cell at or over threshold was met
-  double t_end = kInf, sum_w = 0.0, sum_wt = 0.0;  // the depth window after it
   while (true) {
     const double t_exit = std::min({tmx, tmy, t1});
     const Tile* t = tile(tx, ty);
-    if (t != nullptr && t->max >= threshold) {
-      const double px = ox + dx * t_enter, py = oy + dy * t_enter;
+    if (t != nullptr && enter(*t)) {
       const std::int64_t bx = tx * kTile, by = ty * kTile;
-      std::int64_t ix = std::clamp(cell_of(px, cell_), bx, bx + kTile - 1);
-      std::int64_t iy = std::clamp(cell_of(py, cell_), by, by + kTile - 1);
-      double cmx = cross(ox, dx, ix, cell_), cmy = cross(oy, dy, iy, cell_);
+      std::int64_t ix = std::clamp(cell_of(ox + dx * t_enter, cell_), bx, bx + kTile - 1);
+      std::int64_t iy = std::clamp(cell_of(oy + dy * t_enter, cell_), by, by + kTile - 1);
+      double cmx = far_side(ox, dx, ix, cell_), cmy = far_side(oy, dy, iy, cell_);
       double t_cell = t_enter;  // where the ray entered the current cell
       while (true) {
-        const std::uint16_t c = t->c[(iy - by) * kTile + (ix - bx)];
-        if (c >= threshold) {
-          const double foot = ((ix + 0.5) * cell_ - ox) * dx + ((iy + 0.5) * cell_ - oy) * dy;
-          if (!found) {
-            const double window = std::min(window_m + window_rel * std::max(foot, 0.0), kMaxWindow);
-            if (window <= 0.0) {
-              const double r = std::max(foot, 0.0);
-              return r <= max_range_m ? r : kInf;
-            }
-            found = true;
-            t_end = t_cell + window;
-          }
-          sum_w += c;
-          sum_wt += c * foot;
-        }
+        if (!visit(*t, static_cast<int>((iy - by) * kTile + (ix - bx)), ix, iy, t_cell)) return;
         const double t_next = std::min(cmx, cmy);
-        if (t_next > t_exit || t_next > t_end) break;
+        if (t_next > t_exit || t_next > t_limit) break;
         t_cell = t_next;
         if (cmx < cmy) {
           ix += sx;
@@ -187,18 +197,57 @@ double HitGrid::cast_one(double ox, double oy, double dx, double dy, double max_
         }
       }
     }
-    if (t_exit >= t1 || t_exit > t_end) break;
+    if (t_exit >= t1 || t_exit > t_limit) return;
     t_enter = t_exit;
     if (tmx < tmy) {
       tx += sx;
       tmx += tdx;
-      if (tx < tx0_ || tx >= tx0_ + tnx_) break;
+      if (tx < tx0_ || tx >= tx0_ + tnx_) return;
     } else {
       ty += sy;
       tmy += tdy;
-      if (ty < ty0_ || ty >= ty0_ + tny_) break;
+      if (ty < ty0_ || ty >= ty0_ + tny_) return;
     }
   }
+}
+
+void HitGrid::cross(double ox, double oy, double dx, double dy, double t_free) {
+  double no_limit = kInf;
+  // Only allocated tiles: crossings elsewhere change nothing the map reads. The walk is
+  // const; the tiles it hands out are this grid's own.
+  walk(ox, oy, dx, dy, t_free, no_limit, [](const Tile&) { return true; },
+       [](const Tile& t, int k, std::int64_t, std::int64_t, double) {
+         std::uint16_t& p = const_cast<Tile&>(t).p[k];
+         p = p < kMaxCount ? static_cast<std::uint16_t>(p + 1) : p;
+         return true;
+       });
+}
+
+double HitGrid::cast_one(double ox, double oy, double dx, double dy, double max_range_m,
+                         std::uint16_t threshold, double window_m, double window_rel) const {
+  bool found = false;                              // the first cell at or over threshold was met
+  double t_end = kInf, sum_w = 0.0, sum_wt = 0.0;  // the depth window after it
+  double first_only = -1.0;                        // with no window: the first cell's range
+  walk(ox, oy, dx, dy, max_range_m, t_end, [&](const Tile& t) { return t.max >= threshold; },
+       [&](const Tile& t, int k, std::int64_t ix, std::int64_t iy, double t_cell) {
+         const std::uint16_t c = hits(t, k);
+         if (c >= threshold) {
+           const double foot = ((ix + 0.5) * cell_ - ox) * dx + ((iy + 0.5) * cell_ - oy) * dy;
+           if (!found) {
+             const double window = std::min(window_m + window_rel * std::max(foot, 0.0), kMaxWindow);
+             if (window <= 0.0) {
+               first_only = std::max(foot, 0.0);
+               return false;
+             }
+             found = true;
+             t_end = t_cell + window;
+           }
+           sum_w += c;
+           sum_wt += c * foot;
+         }
+         return true;
+       });
+  if (first_only >= 0.0) return first_only <= max_range_m ? first_only : kInf;
   if (!found) return kInf;
   const double r = std::max(sum_wt / sum_w, 0.0);
   return r <= max_range_m ? r : kInf;
@@ -218,7 +267,7 @@ void HitGrid::window(std::int64_t ix0, std::int64_t iy0, int nx, int ny, std::ui
 }
 
 void HitGrid::coarsen(int factor, std::uint16_t threshold, std::int64_t cx0, std::int64_t cy0,
-                      int cnx, int cny, std::uint8_t* out, std::uint32_t min_hits) const {
+                      int cnx, int cny, std::uint8_t* out, std::uint32_t min_hits, bool free_space) const {
   if (factor < 1) throw std::invalid_argument("coarsening factor must be at least 1");
   if (threshold == 0) throw std::invalid_argument("coarsening threshold must be at least 1 hit");
   const std::size_t n = static_cast<std::size_t>(cnx) * cny;
@@ -230,7 +279,7 @@ void HitGrid::coarsen(int factor, std::uint16_t threshold, std::int64_t cx0, std
                  const std::size_t k = static_cast<std::size_t>(cy) * cnx + cx;
                  if (min_hits <= 1) out[k] = 1;
                  else if ((sum[k] += c) >= min_hits) out[k] = 1;
-               });
+               }, free_space);
 }
 
 std::size_t HitGrid::allocated_tiles() const {

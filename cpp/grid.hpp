@@ -22,6 +22,17 @@ class HitGrid {
 
   double cell_m() const { return cell_; }
 
+  // Free-space evidence: with free_ratio > 0, integrate also counts, in every allocated
+  // tile a beam crosses, the cells it passes through short of its return (by margin_m +
+  // margin_rel * range), and a cell whose hits are at most free_ratio times those
+  // crossings reads as free in virtual scans and in coarsen(free_space = true): the range
+  // noise that spills hits past an edge is crossed again by later beams. count, window and
+  // the planner's look-ups keep the raw hits. 0: hit counts alone, as in the paper. Beams
+  // that meet their surface at less than min_incidence_rad cross nothing: they run along
+  // its noisy band before they end.
+  void set_free_space(double free_ratio, double margin_m, double margin_rel, double min_incidence_rad);
+  double free_ratio() const { return free_ratio_; }
+
   // Cell (ix, iy) covers x in [ix * cell, (ix + 1) * cell), y likewise: the grid is
   // aligned to the global origin.
   std::uint16_t count(std::int64_t ix, std::int64_t iy) const;
@@ -60,13 +71,15 @@ class HitGrid {
   // hold at least min_hits hits together, in the window of cnx x cny coarse cells from
   // coarse cell (cx0, cy0); out is row-major with row 0 at cy0. Only allocated tiles are visited.
   void coarsen(int factor, std::uint16_t threshold, std::int64_t cx0, std::int64_t cy0, int cnx,
-               int cny, std::uint8_t* out, std::uint32_t min_hits = 1) const;
+               int cny, std::uint8_t* out, std::uint32_t min_hits = 1, bool free_space = false) const;
 
   // Calls fn(ix, iy, count) for every cell at or over threshold inside the cell window
-  // [ix0, ix1] x [iy0, iy1]; only allocated tiles that overlap it are visited.
+  // [ix0, ix1] x [iy0, iy1]; only allocated tiles that overlap it are visited. With
+  // free_space, cells that read as free (see set_free_space) count 0: the scan matcher's
+  // view; without, the raw hits: the planner's, which stays on the safe side.
   template <class Fn>
   void for_each_hit(std::uint16_t threshold, std::int64_t ix0, std::int64_t iy0, std::int64_t ix1,
-                    std::int64_t iy1, Fn&& fn) const {
+                    std::int64_t iy1, Fn&& fn, bool free_space = false) const {
     for (std::int64_t j = 0; j < tny_; ++j) {
       const std::int64_t by = (ty0_ + j) * kTile;
       if (by > iy1 || by + kTile - 1 < iy0) continue;
@@ -77,7 +90,7 @@ class HitGrid {
         if (t == nullptr || t->max < threshold) continue;
         for (int ly = 0; ly < kTile; ++ly)
           for (int lx = 0; lx < kTile; ++lx) {
-            const std::uint16_t c = t->c[ly * kTile + lx];
+            const std::uint16_t c = free_space ? hits(*t, ly * kTile + lx) : t->c[ly * kTile + lx];
             const std::int64_t ix = bx + lx, iy = by + ly;
             if (c >= threshold && ix >= ix0 && ix <= ix1 && iy >= iy0 && iy <= iy1) fn(ix, iy, c);
           }
@@ -98,12 +111,28 @@ class HitGrid {
  private:
   struct Tile {
     std::uint16_t c[kTile * kTile] = {};
+    std::uint16_t p[kTile * kTile] = {};  // beams that crossed the cell (with free_ratio > 0)
     std::uint16_t max = 0;  // the largest count in the tile: lets rays skip whole tiles
   };
+  // The count of cell k of tile t as the map reads it: 0 where crossings outweigh the hits.
+  std::uint16_t hits(const Tile& t, int k) const {
+    return free_ratio_ > 0.0 && t.c[k] <= free_ratio_ * t.p[k] ? 0 : t.c[k];
+  }
+  // Counts the cells a beam from (ox, oy) along (dx, dy) crosses up to t_free (m), in
+  // allocated tiles only.
+  void cross(double ox, double oy, double dx, double dy, double t_free);
+  // The walk of a ray from (ox, oy) along the unit (dx, dy) for t in [0, t1], clipped to the
+  // tile table: tile by tile, and through the cells of each allocated tile that enter(tile)
+  // accepts, calling visit(tile, k, ix, iy, t_cell) in order (k: the cell's index in the
+  // tile, t_cell: where the ray entered it). It ends at t1, once past t_limit (which visit may lower), when visit returns
+  // false, or where the ray leaves the table. Defined in grid.cpp, its only user.
+  template <class Enter, class Visit>
+  void walk(double ox, double oy, double dx, double dy, double t1, double& t_limit, Enter&& enter, Visit&& visit) const;
   const Tile* tile(std::int64_t tx, std::int64_t ty) const;
   Tile& tile_for_write(std::int64_t tx, std::int64_t ty);
   void grow_to(std::int64_t tx, std::int64_t ty);
   double cell_;
+  double free_ratio_ = 0.0, free_margin_m_ = 0.0, free_margin_rel_ = 0.0, free_min_incidence_rad_ = 0.0;
   // Tile (tx, ty) lives at tiles_[(ty - ty0_) * tnx_ + (tx - tx0_)] when inside the table.
   std::int64_t tx0_ = 0, ty0_ = 0;
   std::int64_t tnx_ = 0, tny_ = 0;

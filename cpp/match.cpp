@@ -391,7 +391,7 @@ void LikelihoodField::build(const HitGrid& grid, double cx, double cy, double re
     for (int i = -kBlur; i <= kBlur; ++i) kernel[j + kBlur][i + kBlur] = static_cast<float>(std::exp(-0.5 * (i * i + j * j)));
   // The buffers keep their memory between builds: a fresh one costs its page faults.
   occ_.assign(static_cast<std::size_t>(nx_) * ny_, 0);
-  grid.coarsen(factor, threshold, x0_, y0_, nx_, ny_, occ_.data());
+  grid.coarsen(factor, threshold, x0_, y0_, nx_, ny_, occ_.data(), 1, true);  // the matcher's view of the map
   v_.assign(static_cast<std::size_t>(nx_) * ny_, 0.0f);
   for (int cyi = 0; cyi < ny_; ++cyi)
     for (int cxi = 0; cxi < nx_; ++cxi) {

@@ -168,3 +168,35 @@ def test_bad_settings_refused():
         OccupancyGrid(cell_m=-1)
     with pytest.raises(ValueError, match="hit threshold"):
         OccupancyGrid().virtual_scan(Pose2(), np.zeros(1), 1.0, threshold=0)
+
+
+def test_free_space_frees_spilled_hits_that_later_beams_cross():
+    from rotornav.world.world import World
+
+    # A far wall at x = 5 and one stray hit at (2.0, 0.0): range noise spilt past an edge.
+    # Ten noiseless scans from the origin cross it with the beam at bearing 0 (their returns
+    # at 5 m; crossing stops 0.1 m + 12 % of 5 m short of them, at 4.3 m).
+    world = World(np.array([[5.0, -5.0, 5.0, 5.0]]))
+    laser, pose = LaserRangeFinder(), Pose2(0.0, 0.0, 0.0)
+    ahead = np.array([0.0])
+
+    def mapped(**fields):
+        grid = OccupancyGrid(**fields)
+        grid.add_hits(2.0, 0.0, 1)  # stray: one hit
+        for _ in range(10):
+            grid.integrate(laser.scan(world, pose), pose)
+        return grid
+
+    carved, raw = mapped(), mapped(free_ratio=0.0)
+    # With the crossings (1 hit against 10 crossings, over the 0.15 ratio) the virtual ray
+    # passes the stray cell and ends on the wall; on raw counts it stops at the stray hit.
+    assert carved.virtual_scan(pose, ahead, 30.0)[0] == pytest.approx(5.0, abs=DIAG)
+    assert raw.virtual_scan(pose, ahead, 30.0)[0] == pytest.approx(2.0, abs=DIAG)
+    # The wall itself stays (its cells are hit, never crossed), and the raw count is kept
+    # for the planner and the map files.
+    beam = laser.angles[np.argmin(np.abs(laser.angles - 0.3))]  # a beam of the scans: its own hit cell
+    assert carved.virtual_scan(pose, np.array([beam]), 30.0)[0] == pytest.approx(5.0 / math.cos(beam), abs=DIAG)
+    assert carved.hit_count(2.0, 0.0) == 1 and carved.coarsen(0.1).blocked.any()
+    # Bad free-space settings are refused by name.
+    with pytest.raises(ValueError, match="free_ratio"):
+        OccupancyGrid(free_ratio=-1.0)

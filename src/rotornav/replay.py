@@ -18,7 +18,9 @@ from rotornav.slam.slam import Estimate, Slam
 # up to 1.5 m and 90 deg between scans) better than the simulated Hokuyo's defaults.
 # `rotornav slam --config FILE` lays a file over these.
 LOG_PRESET = {
-    "grid": {"cell_m": 0.02},
+    # No free-space evidence: with it mit-csail matched 53 % instead of 100 % (its 1 deg
+    # beams, 2 cm cells and scans up to a metre apart leave few crossings to weigh).
+    "grid": {"cell_m": 0.02, "free_ratio": 0.0},
     "slam": {
         "max_error": 1.5,
         "min_inliers": 30,

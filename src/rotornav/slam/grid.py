@@ -36,6 +36,9 @@ class OccupancyGrid:
             raise TypeError("pass either a GridSettings or its fields, not both")
         self.settings = settings if settings is not None else GridSettings(**fields)
         self._grid = _core.HitGrid(self.settings.cell_m)
+        if self.settings.free_ratio > 0:
+            s = self.settings
+            self._grid.set_free_space(s.free_ratio, s.free_margin_m, s.free_margin_rel, math.radians(s.free_min_incidence_deg))
 
     @property
     def cell_m(self) -> float:
