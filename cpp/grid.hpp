@@ -31,7 +31,6 @@ class HitGrid {
   // that meet their surface at less than min_incidence_rad cross nothing: they run along
   // its noisy band before they end.
   void set_free_space(double free_ratio, double margin_m, double margin_rel, double min_incidence_rad);
-  double free_ratio() const { return free_ratio_; }
 
   // Cell (ix, iy) covers x in [ix * cell, (ix + 1) * cell), y likewise: the grid is
   // aligned to the global origin.
@@ -124,8 +123,9 @@ class HitGrid {
   // The walk of a ray from (ox, oy) along the unit (dx, dy) for t in [0, t1], clipped to the
   // tile table: tile by tile, and through the cells of each allocated tile that enter(tile)
   // accepts, calling visit(tile, k, ix, iy, t_cell) in order (k: the cell's index in the
-  // tile, t_cell: where the ray entered it). It ends at t1, once past t_limit (which visit may lower), when visit returns
-  // false, or where the ray leaves the table. Defined in grid.cpp, its only user.
+  // tile, t_cell: where the ray entered it). It ends at t1, once past t_limit (which visit
+  // may lower), when visit returns false, or where the ray leaves the table. Defined in
+  // grid.cpp, its only user.
   template <class Enter, class Visit>
   void walk(double ox, double oy, double dx, double dy, double t1, double& t_limit, Enter&& enter, Visit&& visit) const;
   const Tile* tile(std::int64_t tx, std::int64_t ty) const;

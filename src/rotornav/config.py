@@ -72,7 +72,7 @@ class GridSettings(_Settings):
 
     cell_m: float = Field(0.01, ge=0.001, le=1.0, description="side of a grid cell, m (paper: 10 mm)")
     hit_threshold: int = Field(1, ge=1, le=65535, description="hits a cell needs to count as an obstacle in virtual scans and coarse grids")
-    free_ratio: float = Field(0.15, ge=0, le=100, description="> 0: the scan matcher reads a cell as free when its hits are at most this times the beams that crossed it: range noise spills hits past the edges the vehicle passes, they pull its estimate ahead, and later beams cross them (measured over 30 paired missions: SLAM RMS median 3.68 -> 3.42 cm, largest error 8.3 -> 7.4 cm); the planner keeps the raw hits; 0: hit counts alone, as in the paper")
+    free_ratio: float = Field(0.15, ge=0, le=100, description="> 0: the scan matcher reads a cell as free when its hits are at most this times the beams that crossed it: range noise spills hits past the edges the vehicle passes, they pull its estimate ahead, and later beams cross them (measured over 50 generated worlds, paired: SLAM RMS median 3.63 -> 3.36 cm, largest error better in 36 of 50); the planner keeps the raw hits; 0: hit counts alone, as in the paper")
     free_margin_m: float = Field(0.1, ge=0, le=1, description="a beam crosses the cells up to this short of its return, m ...")
     free_margin_rel: float = Field(0.12, ge=0, le=1, description="... plus this fraction of its range (8 sigma of a 1.5 % range noise: a wall's own noisy band is not worn away)")
     free_min_incidence_deg: float = Field(20.0, ge=0, lt=90, description="a beam meeting its surface at less than this crosses nothing: it runs along the surface's noisy band before it ends (without this, a warehouse flight was lost at free_ratio 0.15); deg")

@@ -83,7 +83,9 @@ def explore(world, start: Pose2, goal, settings: Settings, rng: np.random.Genera
     s = settings.planner
     radius = settings.vehicle.radius_m
     laser = LaserRangeFinder(settings.laser)
-    grid = grid_from_world(world, settings) if known_map else OccupancyGrid(settings.grid)
+    # No scan matching here (the position is perfect), so no free-space crossings to count:
+    # the planner reads the raw hits.
+    grid = grid_from_world(world, settings) if known_map else OccupancyGrid(settings.grid.model_copy(update={"free_ratio": 0.0}))
     planner = PathPlanner(s, radius)
     pose, t, speed = start, 0.0, 0.0
 
