@@ -172,17 +172,17 @@ NB_MODULE(_core, m) {
            "ix0"_a, "iy0"_a, "nx"_a, "ny"_a)
       .def("coarsen",
            [](const HitGrid& g, int factor, std::uint16_t threshold, std::int64_t cx0, std::int64_t cy0, int cnx, int cny,
-              std::uint32_t min_hits) {
+              std::uint32_t min_hits, bool free_space) {
              if (cnx <= 0 || cny <= 0) throw std::invalid_argument("coarse window must have positive size");
              std::uint8_t* out;
              auto arr = owned<std::uint8_t>(cny, cnx, &out, true);
              {
                nb::gil_scoped_release release;
-               g.coarsen(factor, threshold, cx0, cy0, cnx, cny, out, min_hits);
+               g.coarsen(factor, threshold, cx0, cy0, cnx, cny, out, min_hits, free_space);
              }
              return arr;
            },
-           "factor"_a, "threshold"_a, "cx0"_a, "cy0"_a, "cnx"_a, "cny"_a, "min_hits"_a = 1);
+           "factor"_a, "threshold"_a, "cx0"_a, "cy0"_a, "cnx"_a, "cny"_a, "min_hits"_a = 1, "free_space"_a = false);
 
   nb::class_<MatchSettings>(m, "MatchSettings")
       .def(nb::init<>())

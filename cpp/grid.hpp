@@ -27,7 +27,7 @@ class HitGrid {
   // margin_rel * range), and a cell whose hits are at most free_ratio times those
   // crossings reads as free in virtual scans and in coarsen(free_space = true): the range
   // noise that spills hits past an edge is crossed again by later beams. count, window and
-  // the planner's look-ups keep the raw hits. 0: hit counts alone, as in the paper. Beams
+  // the planner's clearance look-ups keep the raw hits. 0: hit counts alone, as in the paper. Beams
   // that meet their surface at less than min_incidence_rad cross nothing: they run along
   // its noisy band before they end.
   void set_free_space(double free_ratio, double margin_m, double margin_rel, double min_incidence_rad);
@@ -75,7 +75,7 @@ class HitGrid {
   // Calls fn(ix, iy, count) for every cell at or over threshold inside the cell window
   // [ix0, ix1] x [iy0, iy1]; only allocated tiles that overlap it are visited. With
   // free_space, cells that read as free (see set_free_space) count 0: the scan matcher's
-  // view; without, the raw hits: the planner's, which stays on the safe side.
+  // view (and A*'s); without, the raw hits: the clearance checks', on the safe side.
   template <class Fn>
   void for_each_hit(std::uint16_t threshold, std::int64_t ix0, std::int64_t iy0, std::int64_t ix1,
                     std::int64_t iy1, Fn&& fn, bool free_space = false) const {

@@ -212,3 +212,25 @@ def test_a_path_found_past_sparse_hits_is_kept_while_the_map_stands():
     assert np.abs(first.waypoints[:, 1]).max() < 0.6  # through the doorway
     again = planner.step(grid, start, goal)
     assert not again.replanned and planner.replans == 1
+
+
+def test_astar_reads_stray_hits_that_beams_crossed_as_free():
+    from rotornav import LaserRangeFinder
+    from rotornav.world.world import World
+
+    # A wall at x = 4 (y from -10 to 10) with a door 1.2 m wide at y = 0, a far wall at x = 12.
+    # Two stray hits in the doorway (range noise at its jambs), then 20 noiseless scans from
+    # the start whose beams cross the doorway on their way to the far wall.
+    world = World(np.array([[4, -10, 4, -0.6], [4, 0.6, 4, 10], [12, -10, 12, 10]], dtype=float))
+    laser, start, goal = LaserRangeFinder(), Pose2(0.0, 0.0, 0.0), (8.0, 0.0)
+    grid = OccupancyGrid()
+    grid.add_hits(4.0, 0.2, 2)
+    grid.add_hits(4.0, -0.25, 2)
+    for _ in range(20):
+        grid.integrate(laser.scan(world, start), start)
+    assert grid.hit_count(4.0, 0.2) == 2  # the raw hits stay
+    through = PathPlanner(PlannerSettings(), 0.276).step(grid, start, goal)
+    assert np.abs(through.waypoints[:, 1]).max() < 0.6  # straight through the doorway
+    # On the raw hits (2 = obstacle_hits) the door is shut and the plan goes round the wall.
+    round_ = PathPlanner(PlannerSettings(astar_free_space=False), 0.276).step(grid, start, goal)
+    assert np.abs(round_.waypoints[:, 1]).max() > 10.0

@@ -138,6 +138,7 @@ class PlannerSettings(_Settings):
 
     astar_cell_m: float = Field(0.1, gt=0, le=5, description="A* cell, m (paper: 0.5; at 0.5 the inflated walls close the 0.9 m doors the Blade SR's rotor fits through); a multiple of the SLAM cell")
     obstacle_hits: int = Field(2, ge=1, le=65535, description="for A*, a SLAM cell is an obstacle once hit this often: far, noisy hits seldom land twice in one cell, so they do not close a door, while the walls nearby are hit again and again")
+    astar_free_space: bool = Field(True, description="A* reads the cells that the beams' crossings free (grid.free_ratio) as free: stray hits in a doorway that later beams crossed do not close it (office-1 flew 2.78 times the optimal length round such a door, 1.10 with it; no other of 50 paired missions changed by more than 0.05); the line-of-sight and clearance checks keep the raw hits")
     heuristic: Literal["euclidean", "octile"] = Field("euclidean", description="A* heuristic")
     jump_points: bool = Field(False, description="A* by jump point search: paths of the same optimal length from far fewer expansions, but of another shape (diagonal first, hugging walls), which in offices makes the exploration replan and detour; false (the default): plain A*")
     inflation_margin_m: float = Field(0.05, ge=0, le=5, description="obstacles are inflated by the vehicle's radius plus this, m; with no path so, by the radius alone")

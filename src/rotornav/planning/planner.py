@@ -74,7 +74,8 @@ class PathPlanner:
             x0, y0, x1, y1 = grid.bounds
             xs += [x0 - pad, x1 + pad]
             ys += [y0 - pad, y1 + pad]
-        raw = grid.coarsen(s.astar_cell_m, (min(xs), min(ys), max(xs), max(ys)), threshold=hits or s.obstacle_hits)
+        raw = grid.coarsen(s.astar_cell_m, (min(xs), min(ys), max(xs), max(ys)), threshold=hits or s.obstacle_hits,
+                           free_space=s.astar_free_space)
         margin = s.inflation_margin_m if margin_m is None else margin_m
         blocked = inflate(raw.blocked, raw.cell_m, self.radius_m + margin)
         return raw, CoarseGrid(raw.x0, raw.y0, raw.cell_m, blocked)

@@ -135,16 +135,18 @@ class OccupancyGrid:
             )
         return factor
 
-    def coarsen(self, cell_m: float, bounds=None, threshold: int | None = None, min_hits: int = 1) -> CoarseGrid:
+    def coarsen(self, cell_m: float, bounds=None, threshold: int | None = None, min_hits: int = 1,
+                free_space: bool = False) -> CoarseGrid:
         """Blocked / free grid of ``cell_m`` cells (a whole multiple of the grid's) over
         ``bounds`` (default: every cell hit): a coarse cell is blocked when its fine cells
         at or over the threshold hold ``min_hits`` hits together (1: any such cell). Cells
-        never hit count as free (plan optimistically)."""
+        never hit count as free (plan optimistically). With ``free_space``, cells that the
+        beams' crossings free (``free_ratio``) count as never hit."""
         factor = self._factor(cell_m)
         i0, j0, nx, ny = self._window(bounds, factor)
         if min_hits < 1:
             raise ValueError(f"min_hits must be at least 1, got {min_hits}")
-        blocked = self._grid.coarsen(factor, self._threshold(threshold), i0, j0, nx, ny, int(min_hits)).astype(bool)
+        blocked = self._grid.coarsen(factor, self._threshold(threshold), i0, j0, nx, ny, int(min_hits), bool(free_space)).astype(bool)
         return CoarseGrid(i0 * factor * self.cell_m, j0 * factor * self.cell_m, factor * self.cell_m, blocked)
 
     def write_map(self, yaml_path: str | Path, resolution_m: float | None = None, threshold: int | None = None) -> Path:
