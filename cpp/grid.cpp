@@ -124,15 +124,19 @@ std::size_t HitGrid::integrate(double x, double y, double psi, double angle_min,
                                const double* ranges, std::size_t n, double range_min,
                                double range_max) {
   std::size_t added = 0;
+  auto valid = [&](std::size_t i) { return std::isfinite(ranges[i]) && ranges[i] >= range_min && ranges[i] <= range_max; };
+  // Each beam's unit vector, kept for the crossings below.
+  std::vector<double> ux(free_ratio_ > 0.0 ? n : 0), uy(ux.size());
   for (std::size_t i = 0; i < n; ++i) {
+    if (!valid(i)) continue;
     const double r = ranges[i];
-    if (!std::isfinite(r) || r < range_min || r > range_max) continue;
     const double a = psi + angle_min + static_cast<double>(i) * increment;
-    add_hits(cell_of(x + r * std::cos(a), cell_), cell_of(y + r * std::sin(a), cell_), 1);
+    const double c = std::cos(a), sn = std::sin(a);
+    if (!ux.empty()) ux[i] = c, uy[i] = sn;
+    add_hits(cell_of(x + r * c, cell_), cell_of(y + r * sn, cell_), 1);
     ++added;
   }
   if (free_ratio_ > 0.0) {  // after the hits, so that this scan's own tiles exist
-    auto valid = [&](std::size_t i) { return std::isfinite(ranges[i]) && ranges[i] >= range_min && ranges[i] <= range_max; };
     constexpr std::size_t k = 4;  // the incidence from the returns k beams either side: less noisy than the next ones
     const double max_cot = free_min_incidence_rad_ > 0.0 ? 1.0 / std::tan(free_min_incidence_rad_) : kInf;
     for (std::size_t i = 0; i < n; ++i) {
@@ -144,8 +148,7 @@ std::size_t HitGrid::integrate(double x, double y, double psi, double angle_min,
         // surface runs along its noisy band before it ends, and would wear it away.
         if (std::abs(ranges[i + k] - ranges[i - k]) / (2.0 * k * std::abs(increment) * r) > max_cot) continue;
       }
-      const double a = psi + angle_min + static_cast<double>(i) * increment;
-      cross(x, y, std::cos(a), std::sin(a), r - free_margin_m_ - free_margin_rel_ * r);
+      cross(x, y, ux[i], uy[i], r - free_margin_m_ - free_margin_rel_ * r);
     }
   }
   return added;

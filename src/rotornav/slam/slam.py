@@ -152,11 +152,10 @@ class Slam:
         the far end the along-track one."""
         s, ms = self.settings, self.settings.matcher
         d, dpsi = s.fusion_step_m, s.fusion_step_m / _FUSION_LEVER_M
-        angles = scan.angle_min + scan.angle_increment * np.arange(len(scan.ranges))
 
         def cast(x: float, y: float, psi: float) -> np.ndarray:
-            return self.grid._grid.virtual_scan(x, y, psi + angles, float(scan.range_max), self.grid.hit_threshold,
-                                                ms.virtual_window_m, ms.virtual_window_rel)
+            return self.grid.virtual_scan(Pose2(x, y, psi), scan.angles, scan.range_max,
+                                          window_m=ms.virtual_window_m, window_rel=ms.virtual_window_rel)
 
         v0 = cast(pose.x, pose.y, pose.psi)
         with np.errstate(invalid="ignore"):  # a beam with no return in both casts: inf - inf, left out below
@@ -170,8 +169,8 @@ class Slam:
         try:
             cov = np.linalg.inv(info)[:2, :2]
         except np.linalg.LinAlgError:
-            cov = np.diag([np.inf, np.inf])
-        if not np.all(np.isfinite(cov)):
+            cov = None
+        if cov is None or not np.all(np.isfinite(cov)):
             cov = np.diag([1e6, 1e6])  # no information: the prior decides
         return s.fusion_scale ** 2 * cov + s.fusion_floor_m ** 2 * np.eye(2)
 
