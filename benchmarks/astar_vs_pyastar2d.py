@@ -3,10 +3,10 @@
     pip install pyastar2d && python benchmarks/astar_vs_pyastar2d.py [--queries 200] [--json FILE]
 
 pyastar2d counts a diagonal step as 1 (its weights are per cell) and cuts corners, so its
-lengths differ; the comparison is time per query (both called from Python, medians) and,
-for rotornav, time per expanded node. rotornav runs its jump point search (the planner's
-default), or plain A* with --plain; both give the optimal length, checked here against
-the scenarios' published lengths.
+lengths differ; the comparison is time per query (all called from Python, medians, the three
+searches taking turns on each query) and, for rotornav, time per expanded node. rotornav
+runs both its searches: plain A* (the planner's) and jump point search (optimal_length's);
+both give the optimal length, checked here against the scenarios' published lengths.
 """
 
 from __future__ import annotations
@@ -32,7 +32,6 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--queries", type=int, default=200, help="queries per map (seeded sample)")
     ap.add_argument("--json", help="also write the result to this file")
-    ap.add_argument("--plain", action="store_true", help="plain A* instead of the jump point search (the planner's default)")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     result = {}
@@ -41,29 +40,30 @@ def main() -> None:
         problems = read_scenarios(DATA / "scen" / f"{name}.map.scen")
         sample = [problems[i] for i in rng.choice(len(problems), min(args.queries, len(problems)), replace=False)]
         weights = np.where(blocked, np.inf, 1.0).astype(np.float32)
-        ours, theirs, per_node, worst = [], [], [], 0.0
+        times = {"jump_points": [], "plain": [], "pyastar2d": []}
+        per_node = {"jump_points": [], "plain": []}
+        worst = 0.0
         for p in sample:
             s, g = (p.start[1], p.start[0]), (p.goal[1], p.goal[0])
+            for variant, jump in (("jump_points", True), ("plain", False)):
+                t0 = time.perf_counter()
+                path = astar(blocked, s, g, "octile", jump_points=jump)
+                dt = time.perf_counter() - t0
+                times[variant].append(dt)
+                per_node[variant].append(dt / max(1, path.expanded))
+                worst = max(worst, abs(path.length - p.optimal_length))
             t0 = time.perf_counter()
-            path = astar(blocked, s, g, "octile", jump_points=not args.plain)
-            t1 = time.perf_counter()
             pyastar2d.astar_path(weights, s, g, allow_diagonal=True)
-            t2 = time.perf_counter()
-            ours.append(t1 - t0)
-            theirs.append(t2 - t1)
-            per_node.append((t1 - t0) / max(1, path.expanded))
-            worst = max(worst, abs(path.length - p.optimal_length))
-        result[name] = {
-            "queries": len(sample),
-            "rotornav_ms_median": 1e3 * float(np.median(ours)),
-            "pyastar2d_ms_median": 1e3 * float(np.median(theirs)),
-            "speedup": float(np.median(theirs) / np.median(ours)),
-            "rotornav_ns_per_expanded_node": 1e9 * float(np.median(per_node)),
-            "rotornav_worst_length_error": worst,
-        }
-        r = result[name]
-        print(f"{name:24s} rotornav {r['rotornav_ms_median']:7.3f} ms  pyastar2d {r['pyastar2d_ms_median']:7.3f} ms  "
-              f"x{r['speedup']:.2f}  {r['rotornav_ns_per_expanded_node']:.0f} ns/node  max length error {worst:.2e}", flush=True)
+            times["pyastar2d"].append(time.perf_counter() - t0)
+        theirs = np.median(times["pyastar2d"])
+        r = result[name] = {"queries": len(sample), "pyastar2d_ms_median": 1e3 * float(theirs), "rotornav_worst_length_error": worst}
+        for variant in ("jump_points", "plain"):
+            r[f"{variant}_ms_median"] = 1e3 * float(np.median(times[variant]))
+            r[f"{variant}_speedup"] = float(theirs / np.median(times[variant]))
+            r[f"{variant}_ns_per_expanded_node"] = 1e9 * float(np.median(per_node[variant]))
+        print(f"{name:24s} jump points {r['jump_points_ms_median']:7.3f} ms (x{r['jump_points_speedup']:.2f})  "
+              f"plain {r['plain_ms_median']:7.3f} ms (x{r['plain_speedup']:.2f}, {r['plain_ns_per_expanded_node']:.0f} ns/node)  "
+              f"pyastar2d {r['pyastar2d_ms_median']:7.3f} ms  max length error {worst:.2e}", flush=True)
     text = json.dumps(result, indent=2)
     print(text)
     if args.json:

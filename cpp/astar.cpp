@@ -17,23 +17,27 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // more to clear than to search.
 constexpr std::uint8_t kBlocked = 1, kClosed = 2, kReached = 4;
 
-// 16-byte open-list entries: f, g (as float, only to break ties towards the deeper node)
-// and the cell. Smallest f first.
+// Open-list entries: f and the cell. Smallest f first.
 struct Node {
   double f;
-  float g;
   std::int32_t v;
 };
 
-inline bool before(const Node& a, const Node& b) { return a.f < b.f || (a.f == b.f && a.g > b.g); }
-inline bool after(const Node& a, const Node& b) { return before(b, a); }  // for std's max-heaps
+// "a comes after b", for std's max-heaps; a function object, so that the heap inlines it.
+struct After {
+  bool operator()(const Node& a, const Node& b) const { return b.f < a.f; }
+};
 
-// The open list as buckets of f, each a small heap. With a consistent heuristic every
-// entry's f lies within 2 step costs (< 3 cells) of the smallest, so a ring of buckets
-// 1/256 cell wide holds them all, and a bitmap of the non-empty buckets finds the smallest:
-// much cheaper than a heap over the whole list. Entries beyond the ring (the long steps of
-// jump point search) wait in a heap until the ring reaches them. The order is exact:
-// buckets by f, and f then g within a bucket.
+// The open list as buckets of f. With a consistent heuristic every entry's f lies within
+// 2 step costs (< 3 cells) of the smallest, so a ring of buckets 1/256 cell wide holds them
+// all, and a bitmap of the non-empty buckets finds the smallest: much cheaper than a heap
+// over the whole list. Entries beyond the ring (the long steps of jump point search) wait in
+// a heap until the ring reaches them.
+// f is always a + b sqrt(2) with whole a and b, and in open space the octile heuristic is
+// exact, so thousands of entries share one f. A bucket therefore keeps one stack per
+// distinct f (rarely more than a few): the smallest f comes first, exactly, and among
+// equal f the newest (deepest) cell, which any order of ties allows and which reaches the
+// goal soonest. A heap per bucket spent half the search sorting those ties.
 class OpenList {
  public:
   void clear() {
@@ -45,44 +49,81 @@ class OpenList {
   }
   bool empty() const { return size_ == 0 && far_.empty(); }
   void push(const Node& x) {
-    if (empty()) cur_ = key(x);
-    const std::int64_t k = std::max(key(x), cur_);  // below cur_ only by rounding: still first in its bucket
+    if (empty()) cur_ = key(x.f);
+    const std::int64_t k = std::max(key(x.f), cur_);  // below cur_ only by rounding: still first in its bucket
     if (k >= cur_ + kRing) {
       far_.push_back(x);
-      std::push_heap(far_.begin(), far_.end(), after);
+      std::push_heap(far_.begin(), far_.end(), After{});
     } else {
       put(k, x);
     }
   }
   Node pop() {
-    cur_ = size_ == 0 ? key(far_.front()) : cur_ + distance_to_next();
+    cur_ = size_ == 0 ? key(far_.front().f) : cur_ + distance_to_next();
     // The ring now reaches further: take in the far entries it covers (none precedes cur_).
-    while (!far_.empty() && key(far_.front()) < cur_ + kRing) {
+    while (!far_.empty() && key(far_.front().f) < cur_ + kRing) {
       const Node x = far_.front();
-      std::pop_heap(far_.begin(), far_.end(), after);
+      std::pop_heap(far_.begin(), far_.end(), After{});
       far_.pop_back();
-      put(key(x), x);
+      put(key(x.f), x);
     }
     const std::size_t i = static_cast<std::size_t>(cur_ & (kRing - 1));
-    auto& b = bucket_[i];
-    std::pop_heap(b.begin(), b.end(), after);
-    const Node x = b.back();
-    b.pop_back();
+    Bucket& b = bucket_[i];
+    const Node x = b.pop();
     if (b.empty()) nonempty_[i / 64] &= ~(std::uint64_t{1} << (i % 64));
     --size_;
     return x;
   }
 
  private:
+  // The entries of one bucket: a stack of cells for each distinct f. Emptied stacks keep
+  // their memory for the next f.
+  class Bucket {
+   public:
+    bool empty() const { return n_ == 0; }
+    void clear() {
+      for (std::size_t j = 0; j < n_; ++j) tie_[j].cells.clear();
+      n_ = 0;
+    }
+    void push(const Node& x) {
+      for (std::size_t j = 0; j < n_; ++j)
+        if (std::abs(tie_[j].f - x.f) <= kSame * tie_[j].f) {  // the same a + b sqrt(2), summed in another order
+          tie_[j].cells.push_back(x.v);
+          return;
+        }
+      if (n_ == tie_.size()) tie_.emplace_back();
+      tie_[n_].f = x.f;
+      tie_[n_].cells.assign(1, x.v);
+      ++n_;
+    }
+    Node pop() {
+      std::size_t j = 0;
+      for (std::size_t q = 1; q < n_; ++q)
+        if (tie_[q].f < tie_[j].f) j = q;
+      Tie& t = tie_[j];
+      const Node x{t.f, t.cells.back()};
+      t.cells.pop_back();
+      if (t.cells.empty()) std::swap(t, tie_[--n_]);  // moves the memory, not the cells
+      return x;
+    }
+
+   private:
+    static constexpr double kSame = 1e-12;  // relative: rounding, far below the gaps between distinct a + b sqrt(2)
+    struct Tie {
+      double f = 0;
+      std::vector<std::int32_t> cells;
+    };
+    std::vector<Tie> tie_;
+    std::size_t n_ = 0;  // tie_[0, n_) hold cells
+  };
+
   static constexpr int kPerCell = 256;         // buckets per cell of f
   static constexpr std::int64_t kRing = 1024;  // a power of two above 2 sqrt(2) kPerCell
   static constexpr std::size_t kWords = kRing / 64;
-  static std::int64_t key(const Node& x) { return static_cast<std::int64_t>(x.f * kPerCell); }
+  static std::int64_t key(double f) { return static_cast<std::int64_t>(f * kPerCell); }
   void put(std::int64_t k, const Node& x) {
     const std::size_t i = static_cast<std::size_t>(k & (kRing - 1));
-    auto& b = bucket_[i];
-    b.push_back(x);
-    std::push_heap(b.begin(), b.end(), after);
+    bucket_[i].push(x);
     nonempty_[i / 64] |= std::uint64_t{1} << (i % 64);
     ++size_;
   }
@@ -98,7 +139,7 @@ class OpenList {
     const std::size_t j = 64 * w + __builtin_ctzll(m);
     return static_cast<std::int64_t>((j + kRing - i) % kRing);
   }
-  std::vector<Node> bucket_[kRing];
+  Bucket bucket_[kRing];
   std::uint64_t nonempty_[kWords] = {};
   std::vector<Node> far_;
   std::int64_t cur_ = 0;  // the bucket key of the smallest f
@@ -126,22 +167,26 @@ class Search {
 
   // Plain A*: every free neighbour of each expanded cell.
   void run_plain(AStarResult& out) {
-    std::int32_t step[8];
-    for (int k = 0; k < 8; ++k) step[k] = kDr[k] * W_ + kDc[k];
     relax(s_, s_ / W_, s_ % W_, -1, 0.0);
     for (std::int32_t u; (u = expand_next(out)) >= 0;) {
       const double gu = g_[u];
       const int ur = u / W_, uc = u % W_;
-      for (int k = 0; k < 8; ++k) {
-        const std::int32_t v = u + step[k];
-        if (state_[v] & (kBlocked | kClosed)) continue;
-        if (k >= 4) {
-          if ((state_[u + kDr[k] * W_] | state_[u + kDc[k]]) & kBlocked) continue;  // no corner cutting
-          relax(v, ur + kDr[k], uc + kDc[k], u, gu + kSqrt2);
-        } else {
-          relax(v, ur + kDr[k], uc + kDc[k], u, gu + 1.0);
-        }
-      }
+      // The four side cells first: a diagonal step needs both of its sides free (no corner cutting).
+      const std::uint8_t down = state_[u + W_], up = state_[u - W_], right = state_[u + 1], left = state_[u - 1];
+      auto side = [&](std::uint8_t st, std::int32_t v, int r, int c) {
+        if (!(st & (kBlocked | kClosed))) relax(v, r, c, u, gu + 1.0);
+      };
+      auto corner = [&](std::uint8_t a, std::uint8_t b, std::int32_t v, int r, int c) {
+        if (!((a | b) & kBlocked) && !(state_[v] & (kBlocked | kClosed))) relax(v, r, c, u, gu + kSqrt2);
+      };
+      side(down, u + W_, ur + 1, uc);
+      side(up, u - W_, ur - 1, uc);
+      side(right, u + 1, ur, uc + 1);
+      side(left, u - 1, ur, uc - 1);
+      corner(down, right, u + W_ + 1, ur + 1, uc + 1);
+      corner(down, left, u + W_ - 1, ur + 1, uc - 1);
+      corner(up, right, u - W_ + 1, ur - 1, uc + 1);
+      corner(up, left, u - W_ - 1, ur - 1, uc - 1);
     }
   }
 
@@ -231,7 +276,7 @@ class Search {
     state_[v] |= kReached;
     g_[v] = ng;
     parent_[v] = u;
-    open_.push({ng + h(r, c), static_cast<float>(ng), v});
+    open_.push({ng + h(r, c), v});
   }
 
   bool free(std::int32_t v) const { return !(state_[v] & kBlocked); }
