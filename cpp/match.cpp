@@ -285,9 +285,12 @@ std::vector<Candidate> coarse_start(const LikelihoodField& field, const std::vec
         Node kid{nd.k, nd.level - 1, nd.di + (b & 1) * half, nd.dj + (b >> 1) * half, 0.0};
         if (kid.di > w || kid.dj > w) continue;
         kid.bound = bound(kid);
-        kids[n++] = kid;
+        // Kept in ascending bound, ties in order of creation (an insertion sort: what
+        // std::sort does for so few, without GCC's false out-of-bounds warning).
+        int at = n++;
+        for (; at > 0 && kid.bound < kids[at - 1].bound; --at) kids[at] = kids[at - 1];
+        kids[at] = kid;
       }
-      std::sort(kids, kids + n, [](const Node& a, const Node& b) { return a.bound < b.bound; });
       for (int b = 0; b < n; ++b) stack.push_back(kids[b]);  // best on top: searched first
     }
   }
