@@ -138,10 +138,10 @@ def test_slam_bad_input(tmp_path):
 
 def test_slam_on_the_real_logs(shared_data, tmp_path):
     """The shared Radish logs run end to end, laser only, against GMapping's poses. mit-csail
-    meets the issue's targets (measured: 100 % matched, RPE median 2.6 cm and 0.32 deg); intel
-    and aces do not yet (measured 54.8 % and 21.8 % matched): there the floors only guard the
-    present level."""
-    floors = {"intel": 0.45, "aces": 0.18, "mit-csail": 0.98}
+    and intel meet the issue's targets (measured: 100 and 98.5 % matched, RPE median 2.6 cm
+    and 0.32 and 0.40 deg); aces does not yet (measured 97.3 % matched, RPE 4.2 cm): there
+    the floor only guards the present level."""
+    floors = {"intel": 0.98, "aces": 0.95, "mit-csail": 0.98}
     for name, floor in floors.items():
         out = tmp_path / name
         r = runner.invoke(app, ["slam", str(shared_data / "slam" / f"{name}-corrected.log.gz"), "--out", str(out)])
@@ -149,7 +149,7 @@ def test_slam_on_the_real_logs(shared_data, tmp_path):
         summary = json.loads((out / "summary.json").read_text())
         assert summary["matched_fraction"] >= floor, (name, summary["matched_fraction"])
         ev = json.loads((out / "evaluation.json").read_text())
-        if name == "mit-csail":  # the issue's targets: 3 cm and 0.5 deg (median, consecutive scans)
+        if name != "aces":  # the issue's targets: 3 cm and 0.5 deg (median, consecutive scans)
             assert ev["rpe"]["translation_m"]["median"] <= 0.03 and ev["rpe"]["rotation_deg"]["median"] <= 0.5
 
 

@@ -200,3 +200,17 @@ def test_free_space_frees_spilled_hits_that_later_beams_cross():
     # Bad free-space settings are refused by name.
     with pytest.raises(ValueError, match="free_ratio"):
         OccupancyGrid(free_ratio=-1.0)
+
+
+def test_merge_adds_the_counts_of_another_grid():
+    a, b = OccupancyGrid(cell_m=0.02), OccupancyGrid(cell_m=0.02)
+    a.add_hits(0.01, 0.01, 3)
+    b.add_hits(0.01, 0.01, 2)
+    b.add_hits(-5.01, 7.03, 4)  # outside a's extent: a grows
+    a.merge(b)
+    assert a.hit_count(0.01, 0.01) == 5 and a.hit_count(-5.01, 7.03) == 4
+    assert int(a.counts()[0].sum()) == 9
+    a.merge(OccupancyGrid(cell_m=0.02))  # an empty grid adds nothing
+    assert int(a.counts()[0].sum()) == 9
+    with pytest.raises(ValueError, match="0.01 m cells"):
+        a.merge(OccupancyGrid(cell_m=0.01))

@@ -130,6 +130,13 @@ def test_predict_models():
     assert slam.predict(model="previous") == last
     t = slam.predict(model="translation")
     assert t.psi == last.psi and t.x - last.x == pytest.approx(last.x - slam.estimates[0].pose.x, abs=1e-9)
+    # Half a step later: half the step. Four steps later: predict_max_scale (1.5) steps, not
+    # four: a key-framed log's long gap says nothing about how far the robot went.
+    half = slam.predict(1.5)
+    assert last.between(half).x == pytest.approx(0.5 * step.x, abs=1e-9) and last.between(half).psi == pytest.approx(0.5 * step.psi, abs=1e-9)
+    far, far_t = slam.predict(5.0), slam.predict(5.0, "translation")
+    assert last.between(far).x == pytest.approx(1.5 * step.x, abs=1e-9) and last.between(far).psi == pytest.approx(1.5 * step.psi, abs=1e-9)
+    assert far_t.x - last.x == pytest.approx(1.5 * (last.x - slam.estimates[0].pose.x), abs=1e-9)
 
 
 def test_simulated_flight_is_accurate_and_does_not_drift():
@@ -324,3 +331,51 @@ def test_fusion_keeps_the_prediction_along_a_corridor_and_the_scan_across():
     assert big.pose.x == pytest.approx(big.match.pose.x, abs=1e-6) and big.pose.y == pytest.approx(big.match.pose.y, abs=1e-6)
     with pytest.raises(ValueError, match="2 x 2"):
         slam.update(scan, guess, guess_cov=np.eye(3))
+
+
+def test_replay_starts_a_new_map_when_the_pose_is_lost():
+    """A log whose scans jump 6 m and 135 deg halfway (beyond the coarse start's 1.5 m).
+    Without restarts the scans after it fail, then lock on to the old map in a wrong place
+    (measured: a 1.2 m jump between two "matched" scans); with restart_after = 1 a new map
+    begins after the first failure, and the relative poses after it are right: within 10 cm
+    and 2 deg while the new map holds its first few scans (measured at most 7.7 cm and 1.7
+    deg), within 2.5 cm and 0.5 deg from the seventh on (measured 2.2 cm and 0.36 deg)."""
+    import copy
+    from pathlib import Path
+
+    from rotornav.bench import lap_poses
+    from rotornav.config import settings_from_dict
+    from rotornav.io.logs import LaserLog, LogRecord
+    from rotornav.replay import LOG_PRESET, replay
+
+    world = generate("office", 0)
+    laser = LaserRangeFinder(fov_deg=180, increment_deg=1.0, range_noise=0.003)
+    rng = np.random.default_rng(0)
+    route = lap_poses(world, 0.05)
+    poses = route[:30] + route[200:230]  # the jump: 6.3 m and 135 deg
+    records = [LogRecord(laser.scan(world, p, rng, stamp=0.5 * k), p) for k, p in enumerate(poses)]
+    log = LaserLog(Path("jump.log"), records)
+    runs = {}
+    for restart_after in (0, 1):
+        tree = copy.deepcopy(LOG_PRESET)
+        tree["slam"]["restart_after"] = restart_after
+        runs[restart_after] = replay(log, settings_from_dict(tree))
+    def relation_errors(estimates, start):
+        for i in range(start, len(poses)):
+            d, t = estimates[i - 1].pose.between(estimates[i].pose), poses[i - 1].between(poses[i])
+            yield math.hypot(d.x - t.x, d.y - t.y), abs(math.degrees(wrap_angle(d.psi - t.psi)))
+
+    kept = runs[0]
+    assert kept.summary()["restarts"] == 0
+    assert max(m for m, _ in relation_errors(kept.estimates, 32)) > 0.1
+    r = runs[1]
+    assert r.summary()["restarts"] == 1 and len(r.slam.submaps) == 1
+    k = next(i for i, e in enumerate(r.estimates) if i > 0 and e.match is None)  # the new map's seed
+    assert 30 <= k <= 32 and not r.estimates[k].matched and r.estimates[k].map_updated
+    assert all(e.matched for e in r.estimates[k + 1:])
+    errors = list(relation_errors(r.estimates, k + 1))
+    assert all(m < 0.1 and deg < 2.0 for m, deg in errors)
+    assert all(m < 0.025 and deg < 0.5 for m, deg in errors[6:])
+    # The map written holds both maps' hits.
+    total = int(r.slam.whole_map().counts()[0].sum())
+    assert total == int(r.slam.submaps[0].counts()[0].sum()) + int(r.slam.grid.counts()[0].sum())

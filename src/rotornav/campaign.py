@@ -71,7 +71,8 @@ def parse_sets(items: Iterable[str]) -> dict[str, list[Any]]:
     return out
 
 
-def _nested(key: str, value: Any) -> dict:
+def nested_setting(key: str, value: Any) -> dict:
+    """A dotted setting name and its value as nested mappings: a.b=1 as {"a": {"b": 1}}."""
     d: dict = value
     for part in reversed(key.split(".")):
         d = {part: d}
@@ -127,7 +128,7 @@ class Campaign:
         for combo in combos:
             data = base
             for k, v in zip(keys, combo):
-                data = merged(data, _nested(k, v))
+                data = merged(data, nested_setting(k, v))
             try:
                 settings_from_dict(data, "--set")
             except ConfigError as error:
@@ -173,7 +174,7 @@ def run_one(params: dict) -> dict:
     try:
         base = load_settings(params.get("config")).model_dump()
         for k, v in params["set"].items():
-            base = merged(base, _nested(k, v))
+            base = merged(base, nested_setting(k, v))
         settings = settings_from_dict(base, "--set")
         world = world_from_spec(params["world"], params["world_seed"], settings.vehicle.radius_m,
                                 settings.world.movingai_cell_m)

@@ -184,7 +184,8 @@ def slam(
     stamps = [e.stamp for e in result.estimates]
     estimated = [e.pose for e in result.estimates]
     write_tum(folder / "trajectory.tum", stamps, estimated)
-    result.slam.grid.write_map(folder / "map.yaml", map_resolution_m)
+    whole_map = result.slam.whole_map()  # with restarts, every map SLAM began, merged
+    whole_map.write_map(folder / "map.yaml", map_resolution_m)
     summary = {"log": str(log_path), "motion": motion, "skipped_messages": dict(log.skipped), **result.summary()}
     trajectories = {"estimate": estimated}
     if result.references is not None:
@@ -199,9 +200,11 @@ def slam(
         }
     write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
-    plot_map(result.slam.grid, folder / "map.png", trajectories, f"{log_path.name}: {summary['matched']}/{summary['scans']} scans matched")
+    restarts = f", {summary['restarts']} new maps" if summary["restarts"] else ""
+    plot_map(whole_map, folder / "map.png", trajectories, f"{log_path.name}: {summary['matched']}/{summary['scans']} scans matched{restarts}")
     t = summary["time_per_scan_ms"]
-    typer.echo(f"scans     {summary['scans']}: matched {summary['matched']} ({100 * summary['matched_fraction']:.1f} %), rejected {summary['rejected']}")
+    typer.echo(f"scans     {summary['scans']}: matched {summary['matched']} ({100 * summary['matched_fraction']:.1f} %), "
+               f"rejected {summary['rejected']}" + (f" ({summary['restarts']} of them started a new map)" if summary["restarts"] else ""))
     typer.echo(f"time      {t['median']:.2f} ms per scan (median), {t['p95']:.2f} ms (95th percentile)")
     if "evaluation" in summary:
         ev = summary["evaluation"]

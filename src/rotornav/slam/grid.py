@@ -85,6 +85,17 @@ class OccupancyGrid:
         """Adds ``n`` hits to the cell holding point (x, y)."""
         self._grid.add_hits(*self.cell_of(x, y), int(n))
 
+    def merge(self, other: OccupancyGrid) -> None:
+        """Adds every hit of ``other`` (a grid of the same cell size) to this one."""
+        if other.cell_m != self.cell_m:
+            raise ValueError(f"cannot merge a grid of {other.cell_m} m cells into one of {self.cell_m} m")
+        if other.empty:
+            return
+        counts, x0, y0 = other.counts()
+        ix0, iy0 = round(x0 / self.cell_m), round(y0 / self.cell_m)
+        for row, col in zip(*np.nonzero(counts)):
+            self._grid.add_hits(ix0 + int(col), iy0 + int(row), int(counts[row, col]))
+
     @property
     def empty(self) -> bool:
         return self._grid.empty

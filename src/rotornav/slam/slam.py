@@ -53,6 +53,7 @@ class Slam:
         self.grid = OccupancyGrid(grid)
         self.matcher = ScanMatcher(self.settings.matcher)
         self.estimates: list[Estimate] = []
+        self.submaps: list[OccupancyGrid] = []  # maps given up by restart, oldest first
         self._last_key: Pose2 | None = None
 
     @property
@@ -60,16 +61,17 @@ class Slam:
         return self.estimates[-1] if self.estimates else None
 
     def predict(self, stamp: float | None = None, model: str = "velocity") -> Pose2:
-        """A guess with no odometry, from the last matched estimates.
+        """A guess with no odometry, from the last matched (or map-seeding) estimates.
 
         ``velocity``: the last matched estimate moved on by the motion between the last two
-        (scaled by the time step when the stamps allow it); ``translation``: the same
+        (scaled by the time step when the stamps allow it, at most ``predict_max_scale``
+        times); ``translation``: the same
         displacement (in the global frame) with the heading kept; ``previous``: the last
         matched pose. The last pose when only one was matched; raises when there is none.
         """
         if model not in ("velocity", "translation", "previous"):
             raise ValueError(f"unknown motion model {model!r}; use velocity, translation or previous")
-        good = [e for e in self.estimates[-50:] if e.matched]
+        good = [e for e in self.estimates[-50:] if e.matched or e.map_updated]  # a restart's seed anchors too
         if not good:
             if not self.estimates:
                 raise ValueError("Slam.predict needs at least one estimate (the start pose)")
@@ -82,7 +84,7 @@ class Slam:
         dt_last = last.stamp - prev.stamp
         scale = 1.0
         if stamp is not None and dt_last > 0 and stamp - last.stamp > 0:
-            scale = (stamp - last.stamp) / dt_last
+            scale = min((stamp - last.stamp) / dt_last, self.settings.predict_max_scale)
         if model == "translation":
             p, q = prev.pose, last.pose
             return Pose2(q.x + scale * (q.x - p.x), q.y + scale * (q.y - p.y), q.psi)
@@ -142,6 +144,33 @@ class Slam:
                             time.perf_counter() - t0, vg, vb, yaw_rate, match, covariance)
         self.estimates.append(estimate)
         return estimate
+
+    def restart(self, scan: LaserScan, pose: Pose2) -> Estimate:
+        """Gives up the map (kept in ``submaps``) and starts a new one, seeded with ``scan``
+        at ``pose``: after the pose was lost, matching against the old map from a wrong guess
+        only adds wrong matches to it. The estimate is not a match (``matched`` False); the
+        velocities still come from the estimates before it."""
+        t0 = time.perf_counter()
+        self.submaps.append(self.grid)
+        self.grid = OccupancyGrid(self.grid.settings)
+        self.matcher = ScanMatcher(self.settings.matcher)  # its likelihood field belongs to the old map
+        updated = self.grid.integrate(scan, pose) > 0
+        self._last_key = pose if updated else None
+        vg, vb, yaw_rate = self._velocities(pose, scan.stamp)
+        estimate = Estimate(pose, scan.stamp, False, updated, math.nan, math.nan, int(scan.valid.sum()), 0,
+                            time.perf_counter() - t0, vg, vb, yaw_rate, None)
+        self.estimates.append(estimate)
+        return estimate
+
+    def whole_map(self) -> OccupancyGrid:
+        """The map with every given-up submap merged in (each where its estimates put it: with
+        no loop closure they need not line up); the map itself when there was no restart."""
+        if not self.submaps:
+            return self.grid
+        whole = OccupancyGrid(self.grid.settings)
+        for g in [*self.submaps, self.grid]:
+            whole.merge(g)
+        return whole
 
     def match_covariance(self, scan: LaserScan, pose: Pose2) -> np.ndarray:
         """The 2 x 2 position covariance of a match at ``pose``, m^2: the inverse of the
