@@ -138,6 +138,7 @@ NB_MODULE(_core, m) {
       .def("count", &HitGrid::count, "ix"_a, "iy"_a)
       .def("add_hits", &HitGrid::add_hits, "ix"_a, "iy"_a, "n"_a)
       .def("set_free_space", &HitGrid::set_free_space, "free_ratio"_a, "margin_m"_a, "margin_rel"_a, "min_incidence_rad"_a)
+      .def("set_join", &HitGrid::set_join, "points"_a, "max_step_rel"_a, "max_step_m"_a)
       .def("integrate",
            [](HitGrid& g, double x, double y, double psi, double angle_min, double increment,
               In<double, nb::ndim<1>> ranges, double range_min, double range_max) {

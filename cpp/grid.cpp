@@ -100,6 +100,14 @@ void HitGrid::set_free_space(double free_ratio, double margin_m, double margin_r
   free_min_incidence_rad_ = min_incidence_rad;
 }
 
+void HitGrid::set_join(int points, double max_step_rel, double max_step_m) {
+  if (points < 0 || !(max_step_rel >= 0.0) || !(max_step_m >= 0.0) || !std::isfinite(max_step_rel + max_step_m))
+    throw std::invalid_argument("join points and steps must be finite and non-negative");
+  join_points_ = points;
+  join_max_step_rel_ = max_step_rel;
+  join_max_step_m_ = max_step_m;
+}
+
 void HitGrid::add_hits(std::int64_t ix, std::int64_t iy, std::uint32_t n) {
   if (n == 0) return;
   hits_added_ += n;
@@ -135,6 +143,17 @@ std::size_t HitGrid::integrate(double x, double y, double psi, double angle_min,
     if (!ux.empty()) ux[i] = c, uy[i] = sn;
     add_hits(cell_of(x + r * c, cell_), cell_of(y + r * sn, cell_), 1);
     ++added;
+  }
+  for (std::size_t i = 0; join_points_ > 0 && i + 1 < n; ++i) {
+    if (!valid(i) || !valid(i + 1)) continue;
+    const double r0 = ranges[i], r1 = ranges[i + 1];
+    if (std::abs(r1 - r0) > join_max_step_rel_ * std::min(r0, r1) + join_max_step_m_) continue;  // an edge, not one surface
+    for (int j = 1; j <= join_points_; ++j) {
+      const double w = static_cast<double>(j) / (join_points_ + 1), r = r0 + w * (r1 - r0);
+      const double a = psi + angle_min + (static_cast<double>(i) + w) * increment;
+      add_hits(cell_of(x + r * std::cos(a), cell_), cell_of(y + r * std::sin(a), cell_), 1);
+      ++added;
+    }
   }
   if (free_ratio_ > 0.0) {  // after the hits, so that this scan's own tiles exist
     constexpr std::size_t k = 4;  // the incidence from the returns k beams either side: less noisy than the next ones

@@ -32,14 +32,21 @@ class HitGrid {
   // its noisy band before they end.
   void set_free_space(double free_ratio, double margin_m, double margin_rel, double min_incidence_rad);
 
+  // Joined returns: with points > 0, integrate also adds, between two consecutive valid
+  // returns whose ranges differ by at most max_step_rel times the nearer plus max_step_m
+  // (one surface), `points` hits at bearings evenly between theirs and linearly
+  // interpolated ranges, so that a surface seen through sparse beams is drawn whole.
+  void set_join(int points, double max_step_rel, double max_step_m);
+
   // Cell (ix, iy) covers x in [ix * cell, (ix + 1) * cell), y likewise: the grid is
   // aligned to the global origin.
   std::uint16_t count(std::int64_t ix, std::int64_t iy) const;
   void add_hits(std::int64_t ix, std::int64_t iy, std::uint32_t n);
 
   // Adds one hit at the end point of each valid beam of a scan taken from pose
-  // (x, y, psi); beam i points at psi + angle_min + i * increment. A beam is valid when
-  // its range is finite and in [range_min, range_max]. Returns the number of hits added.
+  // (x, y, psi), and the joining hits (set_join); beam i points at psi + angle_min + i *
+  // increment. A beam is valid when its range is finite and in [range_min, range_max].
+  // Returns the number of hits added.
   std::size_t integrate(double x, double y, double psi, double angle_min, double increment,
                         const double* ranges, std::size_t n, double range_min, double range_max);
 
@@ -133,6 +140,8 @@ class HitGrid {
   void grow_to(std::int64_t tx, std::int64_t ty);
   double cell_;
   double free_ratio_ = 0.0, free_margin_m_ = 0.0, free_margin_rel_ = 0.0, free_min_incidence_rad_ = 0.0;
+  int join_points_ = 0;
+  double join_max_step_rel_ = 0.0, join_max_step_m_ = 0.0;
   // Tile (tx, ty) lives at tiles_[(ty - ty0_) * tnx_ + (tx - tx0_)] when inside the table.
   std::int64_t tx0_ = 0, ty0_ = 0;
   std::int64_t tnx_ = 0, tny_ = 0;

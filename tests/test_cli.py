@@ -137,11 +137,10 @@ def test_slam_bad_input(tmp_path):
 
 
 def test_slam_on_the_real_logs(shared_data, tmp_path):
-    """The shared Radish logs run end to end, laser only, against GMapping's poses. mit-csail
-    and intel meet the issue's targets (measured: 100 and 98.5 % matched, RPE median 2.6 cm
-    and 0.32 and 0.40 deg); aces does not yet (measured 97.3 % matched, RPE 4.2 cm): there
-    the floor only guards the present level."""
-    floors = {"intel": 0.98, "aces": 0.95, "mit-csail": 0.98}
+    """The shared Radish logs run end to end, laser only, against GMapping's poses: at least
+    98 % matched on each (measured 98.7, 99.1 and 100 %). mit-csail and intel meet the RPE
+    targets too (measured 2.5 cm and 0.32 and 0.38 deg); aces does not yet (3.6 cm)."""
+    floors = {"intel": 0.98, "aces": 0.98, "mit-csail": 0.98}
     for name, floor in floors.items():
         out = tmp_path / name
         r = runner.invoke(app, ["slam", str(shared_data / "slam" / f"{name}-corrected.log.gz"), "--out", str(out)])

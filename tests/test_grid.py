@@ -214,3 +214,22 @@ def test_merge_adds_the_counts_of_another_grid():
     assert int(a.counts()[0].sum()) == 9
     with pytest.raises(ValueError, match="0.01 m cells"):
         a.merge(OccupancyGrid(cell_m=0.01))
+
+
+def test_join_points_draw_a_sparse_wall_whole_and_not_across_an_edge():
+    """Five beams 2 deg apart meet a wall x = 4 m (ranges 4 / cos(angle)), then three beams a
+    far wall at 10 m: with join_points 3 every pair on one wall gets three more hits (4 x 3 +
+    2 x 3 = 18), none across the 6 m edge; every hit lies within a cell of its wall (the joins
+    interpolate the range linearly between two beams only 2 deg apart: 0.4 mm off the line)."""
+    angles = np.radians(np.arange(-4.0, 12.0, 2.0))  # 8 beams: 5 on the near wall, 3 on the far
+    ranges = np.where(np.arange(8) < 5, 4.0, 10.0) / np.cos(angles)
+    scan = LaserScan(ranges, float(angles[0]), math.radians(2.0), 0.1, 30.0)
+    plain, joined = OccupancyGrid(cell_m=0.01, free_ratio=0.0), OccupancyGrid(cell_m=0.01, free_ratio=0.0, join_points=3)
+    assert plain.integrate(scan, Pose2()) == 8
+    assert joined.integrate(scan, Pose2()) == 8 + 18
+    counts, x0, y0 = joined.counts()
+    rows, cols = np.nonzero(counts)
+    xs = x0 + (cols + 0.5) * 0.01
+    assert np.all((np.abs(xs - 4.0) < 0.01) | (np.abs(xs - 10.0) < 0.01))
+    # Nothing between the walls' two ends: no join across the edge.
+    assert not np.any((xs > 4.1) & (xs < 9.9))

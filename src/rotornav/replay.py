@@ -20,7 +20,10 @@ from rotornav.slam.slam import Estimate, Slam
 LOG_PRESET = {
     # No free-space evidence: with it mit-csail matched 53 % instead of 100 % (its 1 deg
     # beams, 2 cm cells and scans up to a metre apart leave few crossings to weigh).
-    "grid": {"cell_m": 0.02, "free_ratio": 0.0},
+    # Three joining hits between consecutive returns of one surface: 1 deg beams leave far
+    # walls as dots. Measured with the map restarts: intel 98.5 -> 98.7 % matched, aces
+    # 97.3 -> 99.1 % (RPE 4.2 -> 3.6 cm), mit-csail ATE 0.29 -> 0.12 m.
+    "grid": {"cell_m": 0.02, "free_ratio": 0.0, "join_points": 3},
     "slam": {
         "max_error": 1.5,
         "min_inliers": 30,
@@ -48,7 +51,8 @@ LOG_PRESET = {
         },
         # A scan that does not match starts a new map: from a lost pose every later match
         # against the old map went wrong too. Measured (matched scans, median RPE): intel
-        # 55 %, 14.5 cm without; with 1, 2, 3 unmatched in a row 98.5, 97.8, 96.4 %, 2.6 cm.
+        # 55 %, 14.5 cm without; with 1, 2, 3 unmatched in a row 98.5, 97.8, 96.4 %, 2.6 cm
+        # (before the joined returns).
         "restart_after": 1,
     },
 }

@@ -39,6 +39,9 @@ class OccupancyGrid:
         if self.settings.free_ratio > 0:
             s = self.settings
             self._grid.set_free_space(s.free_ratio, s.free_margin_m, s.free_margin_rel, math.radians(s.free_min_incidence_deg))
+        if self.settings.join_points > 0:
+            s = self.settings
+            self._grid.set_join(s.join_points, s.join_max_step_rel, s.join_max_step_m)
 
     @property
     def cell_m(self) -> float:
@@ -56,7 +59,8 @@ class OccupancyGrid:
 
     def integrate(self, scan: LaserScan, pose: Pose2) -> int:
         """Adds one hit at the end point of each valid beam of ``scan`` taken at ``pose``
-        (global frame). Returns the number of hits added."""
+        (global frame), and with ``join_points`` the hits that join consecutive returns of
+        one surface. Returns the number of hits added."""
         return self._grid.integrate(
             pose.x, pose.y, pose.psi, scan.angle_min, scan.angle_increment,
             scan.ranges, scan.range_min, scan.range_max,
