@@ -31,7 +31,8 @@ HitGrid::HitGrid(double cell_m) : cell_(cell_m) {
 }
 
 HitGrid::HitGrid(const HitGrid& o)
-    : cell_(o.cell_), free_ratio_(o.free_ratio_), free_margin_m_(o.free_margin_m_), free_margin_rel_(o.free_margin_rel_), free_min_incidence_rad_(o.free_min_incidence_rad_), tx0_(o.tx0_), ty0_(o.ty0_), tnx_(o.tnx_), tny_(o.tny_), tiles_(o.tiles_.size()),
+    : cell_(o.cell_), free_ratio_(o.free_ratio_), free_margin_m_(o.free_margin_m_), free_margin_rel_(o.free_margin_rel_), free_min_incidence_rad_(o.free_min_incidence_rad_),
+      join_points_(o.join_points_), join_max_step_rel_(o.join_max_step_rel_), join_max_step_m_(o.join_max_step_m_), tx0_(o.tx0_), ty0_(o.ty0_), tnx_(o.tnx_), tny_(o.tny_), tiles_(o.tiles_.size()),
       any_hit_(o.any_hit_), hits_added_(o.hits_added_), min_ix_(o.min_ix_), min_iy_(o.min_iy_), max_ix_(o.max_ix_), max_iy_(o.max_iy_) {
   for (std::size_t k = 0; k < tiles_.size(); ++k)
     if (o.tiles_[k]) tiles_[k] = std::make_unique<Tile>(*o.tiles_[k]);

@@ -227,6 +227,8 @@ def test_join_points_draw_a_sparse_wall_whole_and_not_across_an_edge():
     plain, joined = OccupancyGrid(cell_m=0.01, free_ratio=0.0), OccupancyGrid(cell_m=0.01, free_ratio=0.0, join_points=3)
     assert plain.integrate(scan, Pose2()) == 8
     assert joined.integrate(scan, Pose2()) == 8 + 18
+    # A copy of the map (the figures' snapshots) joins as its original does.
+    assert joined._grid.copy().integrate(0.0, 0.0, 0.0, scan.angle_min, scan.angle_increment, scan.ranges, 0.1, 30.0) == 26
     counts, x0, y0 = joined.counts()
     rows, cols = np.nonzero(counts)
     xs = x0 + (cols + 0.5) * 0.01

@@ -63,11 +63,11 @@ class Slam:
     def predict(self, stamp: float | None = None, model: str = "velocity") -> Pose2:
         """A guess with no odometry, from the last matched (or map-seeding) estimates.
 
-        ``velocity``: the last matched estimate moved on by the motion between the last two
-        (scaled by the time step when the stamps allow it, at most ``predict_max_scale``
-        times); ``translation``: the same
-        displacement (in the global frame) with the heading kept; ``previous``: the last
-        matched pose. The last pose when only one was matched; raises when there is none.
+        ``velocity``: the last of them moved on by the motion between the last two (scaled
+        by the time step when the stamps allow it, at most ``predict_max_scale`` times);
+        ``translation``: the same displacement (in the global frame) with the heading kept;
+        ``previous``: the last of them. A restart's seed counts as one of them: the new map
+        hangs on it. The last pose when there is only one; raises when there is none.
         """
         if model not in ("velocity", "translation", "previous"):
             raise ValueError(f"unknown motion model {model!r}; use velocity, translation or previous")
