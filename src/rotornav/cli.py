@@ -141,7 +141,8 @@ def slam(
     """Run the laser-only SLAM on a recorded log and write the trajectory, the map and figures.
 
     No odometry is used: each scan's guess comes from the last matched estimates (--motion);
-    the first scan seeds the map at the log's first reference pose.
+    the first scan seeds the map at the log's first reference pose. A scan that does not
+    match starts a new map at its guess (slam.restart_after); map.* merges every map begun.
     Where the log carries reference poses (CARMEN's corrected logs do), also writes
     reference.tum and evaluation.json (ATE after a rigid alignment, RPE between scans).
     """
