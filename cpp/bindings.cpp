@@ -221,6 +221,7 @@ NB_MODULE(_core, m) {
       .def_rw("refine_radius_xy_m", &MatchSettings::refine_radius_xy_m)
       .def_rw("refine_radius_psi_rad", &MatchSettings::refine_radius_psi_rad)
       .def_rw("coarse_skip_error", &MatchSettings::coarse_skip_error)
+      .def_rw("coarse_if_moved_m", &MatchSettings::coarse_if_moved_m)
       ;
 
   nb::class_<MatchResult>(m, "MatchResult")

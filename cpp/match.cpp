@@ -462,7 +462,10 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
     iterations += best.iterations;
   }
   double coarse_score = -1.0;
-  if (coarse && !(best.error < s.coarse_skip_error)) {
+  // A search from the guess that ended far from it is suspect: along a corridor its
+  // objective falls by covering fewer points, and it can slide. The coarse start checks it.
+  const bool slid = s.coarse_if_moved_m > 0.0 && std::isfinite(best.error) && std::hypot(best.x - gx, best.y - gy) > s.coarse_if_moved_m;
+  if (coarse && (!(best.error < s.coarse_skip_error) || slid)) {
     // The coarse start's best poses; the one whose search ends lowest wins.
     const std::vector<Candidate> starts = coarse_start(*field, pts, gx, gy, gpsi, s);
     if (!starts.empty()) coarse_score = starts.front().score;

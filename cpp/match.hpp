@@ -48,7 +48,8 @@ struct MatchSettings {
   double coarse_prior_psi = 0.0;  // ... and this per rad^2 of turn from it (0: no prior)
   double refine_radius_xy_m = 0.0;   // > 0: the search from a coarse pose stays this close to it ...
   double refine_radius_psi_rad = 0.0; // ... and turns at most this from it
-  double coarse_skip_error = 0.0; // > 0: search from the guess first; below this error, no coarse start
+  double coarse_skip_error = 0.0; // > 0: search from the guess first; below this error, no coarse start ...
+  double coarse_if_moved_m = 0.0; // ... unless it moved farther than this from the guess (0: no such check)
 };
 
 // A blurred occupancy of the grid at a coarse cell (exp(-d^2 / 2 cell^2) of the distance d

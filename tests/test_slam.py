@@ -379,3 +379,13 @@ def test_replay_starts_a_new_map_when_the_pose_is_lost():
     # The map written holds both maps' hits.
     total = int(r.slam.whole_map().counts()[0].sum())
     assert total == int(r.slam.submaps[0].counts()[0].sum()) + int(r.slam.grid.counts()[0].sum())
+
+
+def test_a_search_that_slides_along_a_corridor_is_checked_by_the_coarse_start():
+    """Office seed 1, 600 scans: at scan 591 the search from the guess (0.2 m off at most)
+    slid 1.2 m along a corridor with a low mean error, since that error averages over the
+    points both scans cover. coarse_if_moved_m (0.3 m) sends such a result through the
+    coarse start: the largest error over the flight is then under 10 cm (measured 5.6 cm;
+    1.25 m without the check)."""
+    r = slam_flight(600, world_seed=1)
+    assert r["matched"] == 600 and r["position_max_m"] < 0.1

@@ -117,6 +117,7 @@ class MatcherSettings(_Settings):
     refine_radius_xy_m: float = Field(0.0, ge=0, le=10, description="> 0: the pattern search from a coarse pose stays this close to it, m: the coarse start's likelihood counts every point, while the range error averages over the points both scans cover, and along a corridor it can slide to a pose that covers fewer; 0: unbounded")
     refine_radius_psi_deg: float = Field(0.0, ge=0, le=180, description="... and turns at most this from it, deg")
     coarse_skip_error: float = Field(0.9, ge=0, le=100, description="> 0: search from the guess first, and skip the coarse start when that ends below this error (sigmas); 0: always the coarse start")
+    coarse_if_moved_m: float = Field(0.3, ge=0, le=100, description="... unless that search ended farther than this from the guess: along a corridor its objective (the mean over the points both scans cover) can fall by covering fewer, and it slid 87 cm in the simulated flight through office seed 1 (4.8 -> 2.8 cm RMS with the check), m; 0: no such check")
     coarse_refresh_m: float = Field(2.0, gt=0, le=100, description="rebuild the coarse start's likelihood field when the guess is this far from where it was built, m")
     coarse_refresh_hits: int = Field(20000, ge=1, description="... or when this many hits were added to the grid since")
 
