@@ -23,9 +23,8 @@ import numpy as np
 
 from rotornav.campaign import nested_setting, parse_sets
 from rotornav.config import Settings, merged, settings_from_dict
-from rotornav.io.logs import open_log
-from rotornav.replay import LOG_PRESET
-from rotornav.slam.slam import Slam
+from rotornav.io.logs import LaserLog, open_log
+from rotornav.replay import LOG_PRESET, replay
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "slam"
 LOGS = ["intel", "aces", "mit-csail"]
@@ -41,18 +40,16 @@ def _settings(overrides: list[str]) -> Settings:
 
 def segments(name: str, settings: Settings, length: int, every: int) -> dict:
     log = open_log(DATA / f"{name}-corrected.log.gz")
-    refs = [r.reference for r in log]
+    # Each segment is a log of its own for replay, seeded at its first reference pose, with
+    # no map restarts inside it.
+    settings = settings.model_copy(update={"slam": settings.slam.model_copy(update={"restart_after": 0})})
     matched, good, starts = [], [], list(range(0, len(log) - length, every))
     for s in starts:
-        slam = Slam(settings.slam, settings.grid)
-        for k in range(s, s + length):
-            stamp = log[k].scan.stamp if log.stamps_usable else None
-            guess = refs[s] if k == s else slam.predict(stamp, "velocity")
-            e = slam.update(log[k].scan, guess)
-            if k == s:
-                continue
-            matched.append(e.matched)
-            d, r = slam.estimates[-2].pose.between(e.pose), refs[k - 1].between(refs[k])
+        part = LaserLog(log.path, log.records[s:s + length], stamps_usable=log.stamps_usable)
+        estimates, refs = replay(part, settings).estimates, [r.reference for r in part]
+        for k in range(1, length):
+            matched.append(estimates[k].matched)
+            d, r = estimates[k - 1].pose.between(estimates[k].pose), refs[k - 1].between(refs[k])
             turn = math.degrees(math.remainder(d.psi - r.psi, 2 * math.pi))
             good.append(math.hypot(d.x - r.x, d.y - r.y) < 0.1 and abs(turn) < 2.0)
     return {"segments": len(starts), "scans": len(matched), "matched_fraction": float(np.mean(matched)),

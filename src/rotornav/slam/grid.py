@@ -36,11 +36,10 @@ class OccupancyGrid:
             raise TypeError("pass either a GridSettings or its fields, not both")
         self.settings = settings if settings is not None else GridSettings(**fields)
         self._grid = _core.HitGrid(self.settings.cell_m)
-        if self.settings.free_ratio > 0:
-            s = self.settings
+        s = self.settings
+        if s.free_ratio > 0:
             self._grid.set_free_space(s.free_ratio, s.free_margin_m, s.free_margin_rel, math.radians(s.free_min_incidence_deg))
-        if self.settings.join_points > 0:
-            s = self.settings
+        if s.join_points > 0:
             self._grid.set_join(s.join_points, s.join_max_step_rel, s.join_max_step_m)
 
     @property
