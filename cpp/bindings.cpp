@@ -148,16 +148,17 @@ NB_MODULE(_core, m) {
            "x"_a, "y"_a, "psi"_a, "angle_min"_a, "increment"_a, "ranges"_a, "range_min"_a, "range_max"_a)
       .def("virtual_scan",
            [](const HitGrid& g, double x, double y, In<double, nb::ndim<1>> angles, double max_range,
-              std::uint16_t threshold, double window_m, double window_rel) {
+              std::uint16_t threshold, double window_m, double window_rel, int recentre) {
              double* out;
              auto arr = owned<double>(1, angles.shape(0), &out, false);
              {
                nb::gil_scoped_release release;
-               g.virtual_scan(x, y, angles.data(), angles.shape(0), max_range, threshold, out, window_m, window_rel);
+               g.virtual_scan(x, y, angles.data(), angles.shape(0), max_range, threshold, out, window_m, window_rel, recentre);
              }
              return arr;
            },
-           "x"_a, "y"_a, "angles"_a, "max_range"_a, "threshold"_a, "window_m"_a = 0.0, "window_rel"_a = 0.0)
+           "x"_a, "y"_a, "angles"_a, "max_range"_a, "threshold"_a, "window_m"_a = 0.0, "window_rel"_a = 0.0,
+           "recentre"_a = 0)
       .def("copy", [](const HitGrid& g) { return HitGrid(g); })
       .def("window",
            [](const HitGrid& g, std::int64_t ix0, std::int64_t iy0, int nx, int ny) {
@@ -206,6 +207,10 @@ NB_MODULE(_core, m) {
       .def_rw("threshold", &MatchSettings::threshold)
       .def_rw("virtual_window_m", &MatchSettings::virtual_window_m)
       .def_rw("virtual_window_rel", &MatchSettings::virtual_window_rel)
+      .def_rw("virtual_recentre", &MatchSettings::virtual_recentre)
+      .def_rw("prior_xx", &MatchSettings::prior_xx)
+      .def_rw("prior_xy", &MatchSettings::prior_xy)
+      .def_rw("prior_yy", &MatchSettings::prior_yy)
       .def_rw("max_range_m", &MatchSettings::max_range_m)
       .def_rw("recasts", &MatchSettings::recasts)
       .def_rw("recast_xy_m", &MatchSettings::recast_xy_m)

@@ -247,41 +247,74 @@ void HitGrid::cross(double ox, double oy, double dx, double dy, double t_free) {
 }
 
 double HitGrid::cast_one(double ox, double oy, double dx, double dy, double max_range_m,
-                         std::uint16_t threshold, double window_m, double window_rel) const {
-  bool found = false;                              // the first cell at or over threshold was met
-  double t_end = kInf, sum_w = 0.0, sum_wt = 0.0;  // the depth window after it
-  double first_only = -1.0;                        // with no window: the first cell's range
+                         std::uint16_t threshold, double window_m, double window_rel, int recentre) const {
+  bool found = false;                                // the first cell at or over threshold was met
+  double t_end = kInf, window = 0.0, t_first = 0.0;  // the depth window after it
+  double sum_w = 0.0, sum_wt = 0.0;                  // hit-weighted sums over that window
+  double first_only = -1.0;                          // with no window: the first cell's range
+  // With recentring, the cells' feet and counts up to half a window deeper as well, for the
+  // centred windows. On the stack (a heap buffer cost a third of the cast):
+  // a ray crosses at most sqrt(2) * 1.5 m / cell + 2 cells in 1.5 windows, 2124 for the
+  // settings' smallest cell (1 mm); with smaller cells the cells past the buffer are left out.
+  constexpr std::size_t kKept = 2124;
+  double kept_foot[kKept];
+  std::uint16_t kept_hits[kKept];
+  std::size_t kept = 0;
   walk(ox, oy, dx, dy, max_range_m, t_end, [&](const Tile& t) { return t.max >= threshold; },
        [&](const Tile& t, int k, std::int64_t ix, std::int64_t iy, double t_cell) {
          const std::uint16_t c = hits(t, k);
          if (c >= threshold) {
            const double foot = ((ix + 0.5) * cell_ - ox) * dx + ((iy + 0.5) * cell_ - oy) * dy;
            if (!found) {
-             const double window = std::min(window_m + window_rel * std::max(foot, 0.0), kMaxWindow);
+             window = std::min(window_m + window_rel * std::max(foot, 0.0), kMaxWindow);
              if (window <= 0.0) {
                first_only = std::max(foot, 0.0);
                return false;
              }
              found = true;
-             t_end = t_cell + window;
+             t_first = t_cell;
+             t_end = t_cell + (recentre > 0 ? 1.5 * window : window);
            }
-           sum_w += c;
-           sum_wt += c * foot;
+           if (t_cell <= t_first + window) {
+             sum_w += c;
+             sum_wt += c * foot;
+           }
+           if (recentre > 0 && kept < kKept) {
+             kept_foot[kept] = foot;
+             kept_hits[kept] = c;
+             ++kept;
+           }
          }
          return true;
        });
   if (first_only >= 0.0) return first_only <= max_range_m ? first_only : kInf;
   if (!found) return kInf;
-  const double r = std::max(sum_wt / sum_w, 0.0);
+  double r = sum_wt / sum_w;
+  // Mean shift: the window centred on the last mean, and the mean over it again.
+  for (int it = 0; it < recentre; ++it) {
+    double w = 0.0, wt = 0.0;
+    for (std::size_t j = 0; j < kept; ++j)
+      if (std::abs(kept_foot[j] - r) <= 0.5 * window) {
+        w += kept_hits[j];
+        wt += kept_hits[j] * kept_foot[j];
+      }
+    if (w <= 0.0) break;  // no cell within half a window of the mean (cells far apart): keep it
+    const double moved = wt / w - r;
+    r += moved;
+    if (std::abs(moved) < 1e-4) break;  // a tenth of a millimetre: converged
+  }
+  r = std::max(r, 0.0);
   return r <= max_range_m ? r : kInf;
 }
 
 void HitGrid::virtual_scan(double x, double y, const double* angles_rad, std::size_t n,
                            double max_range_m, std::uint16_t threshold, double* out_m,
-                           double window_m, double window_rel) const {
+                           double window_m, double window_rel, int recentre) const {
   if (threshold == 0) throw std::invalid_argument("virtual scan threshold must be at least 1 hit");
+  if (recentre < 0) throw std::invalid_argument("virtual scan recentre steps must be 0 or more");
   for (std::size_t i = 0; i < n; ++i)
-    out_m[i] = cast_one(x, y, std::cos(angles_rad[i]), std::sin(angles_rad[i]), max_range_m, threshold, window_m, window_rel);
+    out_m[i] = cast_one(x, y, std::cos(angles_rad[i]), std::sin(angles_rad[i]), max_range_m, threshold, window_m,
+                        window_rel, recentre);
 }
 
 void HitGrid::window(std::int64_t ix0, std::int64_t iy0, int nx, int ny, std::uint16_t* out) const {

@@ -55,14 +55,18 @@ class HitGrid {
   // centre, or +inf when none lies within max_range_m. With a window (window_m +
   // window_rel * that distance, at most 1 m) > 0 the range is the hit-weighted mean foot of the cells
   // at or over threshold within the window past the first one's entry: the middle of a
-  // wall that noisy scans drew thick, rather than its near edge.
+  // wall that noisy scans drew thick, rather than its near edge. recentre > 0 then moves
+  // the window, this many times, to be centred on the last mean and takes the mean again
+  // (a mean shift): a window that starts at a stray hit in front of the band, or reaches a
+  // second surface behind a corner, is pulled to the band's middle.
   void virtual_scan(double x, double y, const double* angles_rad, std::size_t n,
                     double max_range_m, std::uint16_t threshold, double* out_m,
-                    double window_m = 0.0, double window_rel = 0.0) const;
+                    double window_m = 0.0, double window_rel = 0.0, int recentre = 0) const;
 
   // One virtual ray along the unit direction (dx, dy); see virtual_scan.
   double cast_one(double x, double y, double dx, double dy, double max_range_m,
-                  std::uint16_t threshold, double window_m = 0.0, double window_rel = 0.0) const;
+                  std::uint16_t threshold, double window_m = 0.0, double window_rel = 0.0,
+                  int recentre = 0) const;
 
   // The cells the tile table spans (every hit lies inside): [ix0, ix1) x [iy0, iy1).
   void extent(std::int64_t& ix0, std::int64_t& iy0, std::int64_t& ix1, std::int64_t& iy1) const {

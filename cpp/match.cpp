@@ -118,24 +118,38 @@ class ShiftObjective {
 };
 
 // Adaptive direct search: each axis tries a step either way; success moves and grows the
-// step, failure shrinks it; the search ends when every step is below its tolerance.
+// step, failure shrinks it; the search ends when every step is below its tolerance. It
+// minimises the objective plus the prior; best keeps the objective alone.
 struct SearchResult {
   double shift[3] = {0, 0, 0};
   Objective best;
   int evaluations = 0;
 };
 
-// The region a refinement may search: within r_xy_m and r_psi_rad of the pose it started
-// from (the coarse start's lattice pose), checked for a shift of the current pass's pose.
+// Where a refinement searches: the region it may search, within r_xy_m and r_psi_rad of the
+// pose it started from (the coarse start's lattice pose), and the prior that pulls it
+// towards the guess, both checked for a shift of the current pass's pose.
 struct TrustRegion {
   double x0, y0, psi0;  // where the refinement started
   double px, py, ppsi;  // the pose of the current pass, whose frame the shifts are in
+  double gx, gy;        // the guess, for the prior
   double r_xy_m = 0.0, r_psi_rad = 0.0;  // 0: unbounded
-  bool allows(const double shift[3]) const {
+  const MatchSettings* s = nullptr;
+  void global(const double shift[3], double& x, double& y) const {
     const double c = std::cos(ppsi), sn = std::sin(ppsi);
-    const double x = px + c * shift[0] - sn * shift[1], y = py + sn * shift[0] + c * shift[1];
+    x = px + c * shift[0] - sn * shift[1];
+    y = py + sn * shift[0] + c * shift[1];
+  }
+  bool allows(const double shift[3]) const {
+    double x, y;
+    global(shift, x, y);
     return (r_xy_m <= 0.0 || std::hypot(x - x0, y - y0) <= r_xy_m) &&
            (r_psi_rad <= 0.0 || std::abs(std::remainder(ppsi + shift[2] - psi0, 2 * M_PI)) <= r_psi_rad);
+  }
+  double prior(const double shift[3]) const {
+    double x, y;
+    global(shift, x, y);
+    return s->prior(x - gx, y - gy);
   }
 };
 
@@ -145,6 +159,7 @@ SearchResult pattern_search(const ShiftObjective& f, const double first_step[3],
   r.best = f(0, 0, 0);
   r.evaluations = 1;
   if (!std::isfinite(r.best.value)) return r;
+  double total = r.best.value + region.prior(r.shift);
   double h[3] = {first_step[0], first_step[1], first_step[2]};
   const double tol[3] = {s.tol_xy_m, s.tol_xy_m, s.tol_psi_rad};
   const double hmax[3] = {s.max_step_xy_m, s.max_step_xy_m, s.max_step_psi_rad};
@@ -160,7 +175,9 @@ SearchResult pattern_search(const ShiftObjective& f, const double first_step[3],
         if (!region.allows(c)) continue;  // outside the trust region: a failed move
         const Objective o = f(c[0], c[1], c[2]);
         ++r.evaluations;
-        if (o.value < r.best.value) {
+        const double with_prior = o.value + region.prior(c);
+        if (with_prior < total) {
+          total = with_prior;
           r.best = o;
           std::copy(c, c + 3, r.shift);
           h[k] = std::min(h[k] * s.grow, hmax[k]);
@@ -315,11 +332,12 @@ struct Beams {
 
 // The pattern search with its re-casts from one start pose (steps 3 to 10 of Algorithm 1).
 MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, const Beams& beams, double x, double y,
-                   double psi, const MatchSettings& s, bool bounded) {
+                   double psi, const MatchSettings& s, bool bounded, double gx, double gy) {
   const std::size_t n = beams.n;
   const double angle_min = beams.angle_min, increment = beams.increment;
   MatchResult out;
-  TrustRegion region{x, y, psi, x, y, psi};
+  TrustRegion region{x, y, psi, x, y, psi, gx, gy};
+  region.s = &s;
   if (bounded) region.r_xy_m = s.refine_radius_xy_m, region.r_psi_rad = s.refine_radius_psi_rad;
   std::vector<double> virt(n);
   double step[3] = {s.step_xy_m, s.step_xy_m, s.step_psi_rad};
@@ -328,7 +346,7 @@ MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, const Bea
     const double c = std::cos(psi), sn = std::sin(psi);
     for (std::size_t i = 0; i < n; ++i)
       virt[i] = grid.cast_one(x, y, c * beams.cos[i] - sn * beams.sin[i], sn * beams.cos[i] + c * beams.sin[i],
-                              s.max_range_m, s.threshold, s.virtual_window_m, s.virtual_window_rel);
+                              s.max_range_m, s.threshold, s.virtual_window_m, s.virtual_window_rel, s.virtual_recentre);
     // Steps 5 to 10: search the shift.
     const std::size_t stride = static_cast<std::size_t>(std::max(1, s.first_stride >> pass));
     const ShiftObjective f(pts, virt, angle_min, increment, s, pass == s.recasts ? 1 : stride);
@@ -458,7 +476,7 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
   best.error = kInf;
   const bool coarse = (s.coarse_xy_m > 0.0 || s.coarse_psi_rad > 0.0) && field != nullptr && !field->empty();
   if (!coarse || s.coarse_skip_error > 0.0) {
-    best = refine(grid, pts, beams, gx, gy, gpsi, s, false);
+    best = refine(grid, pts, beams, gx, gy, gpsi, s, false, gx, gy);
     iterations += best.iterations;
   }
   double coarse_score = -1.0;
@@ -476,12 +494,14 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
       if (std::isfinite(from_guess.error) && std::hypot(c0.x - from_guess.x, c0.y - from_guess.y) <= field->res_m() &&
           std::abs(std::remainder(c0.psi - from_guess.psi, 2 * M_PI)) <= s.coarse_res_psi_rad)
         continue;
-      const MatchResult r = refine(grid, pts, beams, c0.x, c0.y, c0.psi, s, true);
+      const MatchResult r = refine(grid, pts, beams, c0.x, c0.y, c0.psi, s, true, gx, gy);
       iterations += r.iterations;
-      if (covered_error(r, pts.size(), s) < covered_error(best, pts.size(), s)) best = r;
+      if (covered_error(r, pts.size(), s) + s.prior(r.x - gx, r.y - gy) <
+          covered_error(best, pts.size(), s) + s.prior(best.x - gx, best.y - gy))
+        best = r;
     }
     if (starts.empty() && s.coarse_skip_error <= 0.0) {  // no coarse pose: the guess alone, once
-      best = refine(grid, pts, beams, gx, gy, gpsi, s, false);
+      best = refine(grid, pts, beams, gx, gy, gpsi, s, false, gx, gy);
       iterations += best.iterations;
     }
   }

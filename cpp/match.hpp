@@ -33,6 +33,7 @@ struct MatchSettings {
   std::uint16_t threshold = 1;    // hits that make a cell an obstacle
   double virtual_window_m = 0.03;   // > 0: hit-weighted mean depth over this window past the first cell
   double virtual_window_rel = 0.15; // ... plus this fraction of the range
+  int virtual_recentre = 0;         // mean-shift steps of that window (HitGrid::virtual_scan)
   double max_range_m = 30.0;      // virtual rays end here
   int recasts = 2;                // re-cast at the improved estimate and search again (0: Algorithm 1)
   double recast_xy_m = 0.002;     // ... unless the last pass moved less than this
@@ -50,6 +51,12 @@ struct MatchSettings {
   double refine_radius_psi_rad = 0.0; // ... and turns at most this from it
   double coarse_skip_error = 0.0; // > 0: search from the guess first; below this error, no coarse start ...
   double coarse_if_moved_m = 0.0; // ... unless it moved farther than this from the guess (0: no such check)
+  // A prior on the guess: the objective gains d' A d for a position d (m, global frame) away
+  // from the guess, A = [[prior_xx, prior_xy], [prior_xy, prior_yy]] (per m^2, positive
+  // semi-definite; all 0: none). Where the scan cannot tell positions apart (along an aisle)
+  // the guess decides.
+  double prior_xx = 0.0, prior_xy = 0.0, prior_yy = 0.0;
+  double prior(double dx, double dy) const { return prior_xx * dx * dx + 2.0 * prior_xy * dx * dy + prior_yy * dy * dy; }
 };
 
 // A blurred occupancy of the grid at a coarse cell (exp(-d^2 / 2 cell^2) of the distance d

@@ -235,3 +235,26 @@ def test_join_points_draw_a_sparse_wall_whole_and_not_across_an_edge():
     assert np.all((np.abs(xs - 4.0) < 0.01) | (np.abs(xs - 10.0) < 0.01))
     # Nothing between the walls' two ends: no join across the edge.
     assert not np.any((xs > 4.1) & (xs < 9.9))
+
+
+def test_virtual_scan_recentre_finds_the_band_middle_past_a_corner_analytic():
+    """A wall band of 9 cells (feet 2.965 to 3.045 m, middle 3.005 m) and, 0.4 m behind it, a
+    second surface of 5 cells (3.405 to 3.445 m), 10 hits each, on the ray along +x. The
+    window (0.06 m + 0.15 x 2.965 m = 0.505 m from the first cell's entry at 2.96 m) holds
+    both, so the plain mean is (9 x 3.005 + 5 x 3.425) / 14 = 3.155 m. Centred on it (half
+    a window, 0.2524 m, either way) it keeps the band and the cell at 3.405: 3.045 m; centred
+    again, the band alone: 3.005 m, where it stays."""
+    grid = OccupancyGrid(cell_m=0.01, free_ratio=0.0)
+    for ix in [*range(296, 305), *range(340, 345)]:
+        grid.add_hits((ix + 0.5) * 0.01, 0.005, 10)
+    pose, ray = Pose2(0.0, 0.005, 0.0), np.array([0.0])
+
+    def cast(recentre):
+        return grid.virtual_scan(pose, ray, 30.0, window_m=0.06, window_rel=0.15, recentre=recentre)[0]
+
+    assert cast(0) == pytest.approx((9 * 3.005 + 5 * 3.425) / 14, abs=1e-9)
+    assert cast(1) == pytest.approx((9 * 3.005 + 3.405) / 10, abs=1e-9)
+    assert cast(2) == pytest.approx(3.005, abs=1e-9)
+    assert cast(5) == pytest.approx(3.005, abs=1e-9)  # converged: further steps change nothing
+    with pytest.raises(ValueError, match="recentre"):
+        cast(-1)

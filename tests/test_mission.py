@@ -60,8 +60,12 @@ def test_same_seed_same_flight(flight):
 def test_dead_end_forces_a_replan():
     # The U-shaped trap between start and goal: walls seen on the way cross the first A* path
     # (planned with the unknown cells free) and force new ones; the goal is still reached.
+    # No scans before take-off: their 20 extra hits per cell would draw the trap's far walls
+    # as obstacles (planner.obstacle_hits) before the first plan, which then avoids it.
     world = generate("dead-end", 0)
-    r = fly_mission(world, world.start, world.goal, Settings(), seed=0)
+    settings = Settings()
+    settings.mission.preflight_scans = 0
+    r = fly_mission(world, world.start, world.goal, settings, seed=0)
     s = r.summary()
     assert s["outcome"] == "reached", s["reason"]
     assert s["replans_blocked"] >= 1 and s["replans"] >= 2

@@ -267,70 +267,54 @@ def _mapped(world, pose, rng=None, scans=3):
     return slam
 
 
-def test_match_covariance_is_long_along_a_corridor_and_round_in_a_room():
-    from rotornav.world.world import World
-
-    # A corridor 2 m wide and 100 m long, the vehicle in its middle heading along it: no
-    # wall end within the laser's 30 m, so only the cross-track position is observable.
-    corridor = World(np.array([[-50, -1, 50, -1], [-50, 1, 50, 1]], dtype=float))
-    pose = Pose2(0.0, 0.0, 0.3)  # turned 17 deg, so that the axes are not the grid's
-    slam = _mapped(corridor, pose)
-    cov = slam.match_covariance(LASER.scan(corridor, pose), pose)
-    vals, vecs = np.linalg.eigh(cov)
-    # The major axis lies along the corridor (x) within 2 deg, and it is at least 10 times
-    # longer than the minor. Not infinitely: the 10 mm cells make a grazing beam's virtual
-    # range step as the pose slides along the wall, which reads as along-track information
-    # (measured: 4.9 cm against 3.4 mm, a ratio of 14).
-    assert abs(vecs[1, 1]) < math.sin(math.radians(2.0))
-    assert math.sqrt(vals[1] / vals[0]) > 10
-    # The minor axis, across: 2 x (1 cm + 1.5 % of 1 m to 3 m) over some 500 side-wall beams,
-    # with the 3 mm floor: between 3 and 6 mm.
-    assert 0.003 <= math.sqrt(vals[0]) < 0.006
-    # In a closed 4 x 3 m room every direction is observed: the ellipse is nearly round.
-    room = World(np.array([[0, 0, 4, 0], [4, 0, 4, 3], [4, 3, 0, 3], [0, 3, 0, 0]], dtype=float))
-    pose = Pose2(1.5, 1.2, 0.4)
-    slam = _mapped(room, pose)
-    vals = np.linalg.eigvalsh(slam.match_covariance(LASER.scan(room, pose), pose))
-    assert math.sqrt(vals[1] / vals[0]) < 2 and math.sqrt(vals[1]) < 0.006
-
-
-def test_fusion_keeps_the_prediction_along_a_corridor_and_the_scan_across():
+def test_prior_keeps_the_guess_along_a_corridor_and_the_scan_across():
+    """A corridor 2 m wide and 100 m long, no wall end within the laser's 30 m: the scan
+    fixes the cross-track position only. A guess 5 cm ahead and 5 cm aside, four noise draws."""
     from rotornav.world.world import World
 
     corridor = World(np.array([[-50, -1, 50, -1], [-50, 1, 50, 1]], dtype=float))
-    truth = Pose2(0.0, 0.0, 0.0)
-    rng = np.random.default_rng(3)
-    scan = LASER.scan(corridor, truth, rng)
-    guess = Pose2(0.05, 0.05, 0.0)  # 5 cm ahead and 5 cm to the side of the truth
+    truth, guess = Pose2(0.0, 0.0, 0.0), Pose2(0.05, 0.05, 0.0)
+    slid = []
+    for seed in range(4):
+        scan = LASER.scan(corridor, truth, np.random.default_rng(seed))
 
-    def fused(prior_m):
-        slam = _mapped(corridor, truth)
-        return slam, slam.update(scan, guess, guess_cov=prior_m ** 2 * np.eye(2))
+        def matched(std_m):
+            slam = _mapped(corridor, truth)
+            return slam.update(scan, guess, guess_cov=None if std_m is None else std_m ** 2 * np.eye(2))
 
-    slam, e = fused(0.02)
-    assert e.matched and e.covariance is not None
-    # The Kalman update written out per axis, x' = g + p^2 / (p^2 + r^2) (z - g) with r^2
-    # the match covariance's diagonal: the axes are the corridor's, so the covariance is
-    # nearly diagonal (correlation below 0.05; measured 0.018), which the 0.5 mm allows for.
-    r = _mapped(corridor, truth).match_covariance(scan, e.match.pose)  # on the map before the update
-    assert abs(r[0, 1]) < 0.05 * math.sqrt(r[0, 0] * r[1, 1])
-    z = e.match.pose
-    for axis, (g, m, got) in enumerate([(guess.x, z.x, e.pose.x), (guess.y, z.y, e.pose.y)]):
-        k = 0.02 ** 2 / (0.02 ** 2 + r[axis, axis])
-        assert got == pytest.approx(g + k * (m - g), abs=5e-4)
-    # Across the corridor the scan is far surer than the guess: y lands within 1 cm of the
-    # truth; along it the fused x moves less than a fifth of the way from the guess to the
-    # match (the gain there is about (2 cm)^2 / ((2 cm)^2 + (4.9 cm)^2) = 0.14).
-    assert abs(e.pose.y - truth.y) < 0.01
-    assert abs(e.pose.x - guess.x) <= 0.2 * abs(z.x - guess.x) + 1e-9
-    assert e.covariance[1, 1] < 0.1 * 0.02 ** 2 and e.covariance[0, 0] > 0.8 * 0.02 ** 2
-    # The limits: a prior of zero keeps the guess exactly, a vast one takes the match.
-    _, e0 = fused(0.0)
-    assert (e0.pose.x, e0.pose.y) == (guess.x, guess.y)
-    _, big = fused(1e3)
-    assert big.pose.x == pytest.approx(big.match.pose.x, abs=1e-6) and big.pose.y == pytest.approx(big.match.pose.y, abs=1e-6)
+        free, e = matched(None), matched(0.01)
+        assert e.matched and free.matched
+        slid.append(abs(free.pose.x - guess.x))
+        # Along the corridor only the 10 mm cells' steps move the objective: with a 1 cm
+        # prior x stays within 3 cm of the guess (measured at most 2.4 cm).
+        assert abs(e.pose.x - guess.x) < 0.03
+        # Across it the scan is far surer than the prior (some 500 side-wall beams): y lands
+        # within 6 mm of the truth with the prior and without (measured at most 4.6 mm).
+        assert abs(e.pose.y - truth.y) < 0.006 and abs(free.pose.y - truth.y) < 0.006
+        # The limits: a tiny prior keeps the guess to the search's 0.5 mm tolerance, a vast
+        # one is the match without a prior (to 0.1 mm).
+        tight, vast = matched(1e-5), matched(1e3)
+        assert math.hypot(tight.pose.x - guess.x, tight.pose.y - guess.y) <= 5e-4
+        assert math.hypot(vast.pose.x - free.pose.x, vast.pose.y - free.pose.y) < 1e-4
+    # Without the prior one draw slides far along the corridor (measured: 18.7 cm).
+    assert max(slid) > 0.1
     with pytest.raises(ValueError, match="2 x 2"):
-        slam.update(scan, guess, guess_cov=np.eye(3))
+        _mapped(corridor, truth).update(scan, guess, guess_cov=np.eye(3))
+    with pytest.raises(ValueError, match="positive-definite"):
+        _mapped(corridor, truth).update(scan, guess, guess_cov=-np.eye(2))
+
+
+def test_prior_leaves_a_well_posed_match_to_the_scan(scene):
+    """In an office room every direction is observed: a 1 cm prior on a guess 3 cm off pulls
+    the match by little. Tolerance: within 5 mm of the truth, as without a prior (measured:
+    3.3 and 3.7 mm)."""
+    world, truth, grid = scene
+    scan = LASER.scan(world, truth, np.random.default_rng(5))
+    guess = Pose2(truth.x + 0.03, truth.y - 0.02, truth.psi + math.radians(1.0))
+    with_prior = ScanMatcher().match(scan, guess, grid, guess_cov=1e-4 * np.eye(2))
+    without = ScanMatcher().match(scan, guess, grid)
+    for r in (with_prior, without):
+        assert math.hypot(r.pose.x - truth.x, r.pose.y - truth.y) < 0.005
 
 
 def test_replay_starts_a_new_map_when_the_pose_is_lost():

@@ -101,7 +101,8 @@ class MatcherSettings(_Settings):
     first_stride: int = Field(2, ge=1, le=64, description="the first search pass uses every k-th beam, each re-cast halves k, the last pass uses all")
     min_points: int = Field(20, ge=3, le=100000, description="fewer points common to both scans: no match")
     virtual_window_m: float = Field(0.06, ge=0, le=1, description="0 (with virtual_window_rel 0): a virtual ray ends at the first hit cell, as in the paper; > 0: at the hit-weighted middle of the cells within this depth, m")
-    virtual_window_rel: float = Field(0.25, ge=0, le=1, description="... plus this fraction of the range: a wall thickened by range noise is crossed whole")
+    virtual_window_rel: float = Field(0.15, ge=0, le=1, description="... plus this fraction of the range: a wall thickened by range noise is crossed whole (0.25 without virtual_recentre)")
+    virtual_recentre: int = Field(3, ge=0, le=20, description="> 0: the window is then centred on that middle and the middle taken again, this often (a mean shift): a window that begins at a stray hit before a wall, or reaches a second wall behind a corner, is drawn to the band's middle. Against maps built at the true poses (12 mission worlds) the mean range error fell from 2.3 to 0.3 mm and the match error from 2.73 to 2.47 cm RMS; 0: the mean over the window past the first hit")
     recasts: int = Field(1, ge=0, le=10, description="re-cast the virtual scan at the improved estimate and search again this often; 0 is the paper's Algorithm 1 (one re-cast: as accurate as two in the simulated flights and missions, and a third faster)")
     recast_xy_m: float = Field(0.002, ge=0, le=1, description="no re-cast after a pass that moved less than this, m ...")
     recast_psi_deg: float = Field(0.03, ge=0, le=10, description="... and turned less than this, deg")
@@ -120,6 +121,7 @@ class MatcherSettings(_Settings):
     coarse_if_moved_m: float = Field(0.3, ge=0, le=100, description="... unless that search ended farther than this from the guess: along a corridor its objective (the mean over the points both scans cover) can fall by covering fewer, and it slid 87 cm in the simulated flight through office seed 1 (4.8 -> 2.8 cm RMS with the check), m; 0: no such check")
     coarse_refresh_m: float = Field(2.0, gt=0, le=100, description="rebuild the coarse start's likelihood field when the guess is this far from where it was built, m")
     coarse_refresh_hits: int = Field(20000, ge=1, description="... or when this many hits were added to the grid since")
+    prior_points: float = Field(500.0, gt=0, le=1e6, description="with a guess covariance P (Slam.update's guess_cov: the mission's prediction), the search minimises the objective plus d' inv(P) d / (2 prior_points) for a position d away from the guess: the objective, a mean over about 1000 points whose errors the map correlates, counts as this many independent ones")
 
 
 class SlamSettings(_Settings):
@@ -133,9 +135,6 @@ class SlamSettings(_Settings):
     key_angle_deg: float = Field(0.0, ge=0, le=360, description="... or turned this much, deg; a criterion at 0 is not used, and both 0 (the default, as in the paper): every good scan is added")
     restart_after: int = Field(0, ge=0, le=1000, description="recorded logs (replay): after this many unmatched scans in a row the map is given up and a new one started at the guess (Slam.restart; the old maps are merged into the map written); 0: never")
     predict_max_scale: float = Field(1.5, gt=0, le=1000, description="the velocity guess (Slam.predict) moves on by the last step times the ratio of the time since the last estimate to the last step's time, at most this: key-framed logs stamp their scans at irregular times, and the way moved does not grow with the time (restarted every 30 scans, the three recorded logs matched 67 -> 94 % (intel) and 33 -> 93 % (aces) of their scans uncapped -> capped)")
-    fusion_scale: float = Field(2.0, gt=0, le=100, description="a match's position covariance, when fused with a predicted guess, is its beams' information inverted times this squared: on the bench's 200 matches the errors are about twice what the information alone promises")
-    fusion_floor_m: float = Field(0.003, ge=0, le=1, description="... plus this squared on each axis, m: the map's own error")
-    fusion_step_m: float = Field(0.1, gt=0, le=1, description="step of the virtual scans whose range differences give that information, m: shorter steps see the map's noise, not the walls")
     matcher: MatcherSettings = Field(default_factory=MatcherSettings)
 
 
@@ -294,6 +293,7 @@ class MissionSettings(_Settings):
     slam_rate_hz: float = Field(5.0, gt=0, le=10, description="SLAM updates per second (the paper: 0.5 to 1); a divisor of the 10 Hz command rate. Measured on 11 worlds: 5 Hz is as accurate as 10 Hz or more (fewer noisy scans thicken the walls), twice as fast, and 2 Hz loses one flight")
     planner_rate_hz: float = Field(1.0, gt=0, le=10, description="planning cycles per second (the paper: 0.5 to 1); the plan is also renewed at once when new obstacles block it")
     max_time_s: float = Field(300.0, gt=0, le=1e5, description="the flight ends as a timeout after this, s")
+    preflight_scans: int = Field(20, ge=0, le=10000, description="scans the laser takes at rest at the known start pose before take-off, added to the map with the first: the map's heading is set by its first scans, and the noise of one scan leaves it 0.06 deg off (median over 102 missions; 0.01 deg with 20)")
     altitude_m: float = Field(1.0, gt=0, le=100, description="flight height above the floor, m")
     innovation_gate_m: float = Field(0.25, ge=0, le=10, description="> 0: a SLAM match farther than this from the onboard prediction is no match (and stays out of the map): a predicted pose is a few cm off, a wrong match along a warehouse aisle metres (measured: 70 cm RMS without the gate, 4 cm with it), m; 0: none")
     innovation_gate_growth_mps: float = Field(1.0, ge=0, le=100, description="... widened by this for every second since the last accepted match, so that a drifted prediction can be caught again, m/s")
@@ -304,7 +304,7 @@ class MissionSettings(_Settings):
     hover_speed_mps: float = Field(0.1, gt=0, le=2, description="the vehicle counts as hovering below this speed (estimated), m/s")
     recover_matches: int = Field(3, ge=1, le=100, description="after a failed match: good matches in a row, in hover, before the flight resumes")
     lost_after_s: float = Field(10.0, gt=0, le=600, description="outcome lost when SLAM has not matched for this long, s")
-    prediction_std_m: float = Field(0.0, ge=0, le=10, description="> 0: the onboard prediction's position error grows by this (one sigma, each axis) per SLAM period, and a match is fused with the prediction by their covariances (Slam.fuse); 0: the match replaces the prediction, as in the paper, m")
+    prediction_std_m: float = Field(0.01, ge=0, le=10, description="> 0: the onboard prediction is a prior of each match (Slam.update's guess_cov), its position off by this per axis, one sigma, after one SLAM period, and by this times the square root of the periods since the last match: along an aisle the scan cannot tell where the vehicle is and the prediction can (its error over one period, started from the true state, is 0.8 mm); over 102 missions the SLAM RMS fell to 0.81 of its value (geometric mean) and the largest errors to 0.69, m; 0: the match alone, as in the paper")
     velocity_gain: float = Field(0.3, gt=0, le=1, description="share of a SLAM position innovation, per step, that corrects the onboard velocity estimate")
     attitude_noise_deg: float = Field(0.1, ge=0, le=10, description="the stabiliser's attitude sensing, one sigma, deg (assumption: the paper's stabilisation system senses attitude and rates)")
     rate_noise_deg_s: float = Field(0.5, ge=0, le=100, description="... and its rate sensing, one sigma, deg/s")

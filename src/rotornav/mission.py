@@ -152,8 +152,9 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
         optimal = math.nan
 
     t0 = time.perf_counter()
-    slam.update(sim.scan(), start)  # (IV) at t = 0: the known start seeds the map
-    guess_cov = np.zeros((2, 2))  # the onboard estimate's position covariance (with prediction_std_m > 0), m^2
+    slam.update(sim.scan(), start)  # (IV) at t = 0: the known start seeds the map ...
+    for _ in range(m.preflight_scans):  # ... with the scans taken at rest before take-off
+        slam.grid.integrate(sim.scan(), start)
     timers["slam"] += time.perf_counter() - t0
     slam_t, slam_est, slam_true, slam_ok = [0.0], [(start.x, start.y, start.psi)], [(start.x, start.y, start.psi)], [True]
 
@@ -255,11 +256,12 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
             t_slam = time.perf_counter()
             scan = sim.scan()
             guess = est.pose
-            gate = m.innovation_gate_m + m.innovation_gate_growth_mps * (t + dt - last_match_t)
-            if m.prediction_std_m > 0:
-                guess_cov = guess_cov + m.prediction_std_m ** 2 * np.eye(2)
-            estimate = slam.update(scan, guess, gate if m.innovation_gate_m > 0 else None,
-                                   guess_cov if m.prediction_std_m > 0 else None)
+            since = t + dt - last_match_t  # s since the last good match
+            gate = m.innovation_gate_m + m.innovation_gate_growth_mps * since
+            # The prediction as the match's prior: its error grows as a random walk since the last match.
+            periods = max(1.0, since * m.slam_rate_hz)
+            guess_cov = m.prediction_std_m ** 2 * periods * np.eye(2) if m.prediction_std_m > 0 else None
+            estimate = slam.update(scan, guess, gate if m.innovation_gate_m > 0 else None, guess_cov)
             timers["slam"] += time.perf_counter() - t_slam
             matched = estimate.matched
             slam_t.append(t + dt)
@@ -269,8 +271,6 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
             t_ctl = time.perf_counter()
             if matched:
                 est.correct(estimate.pose, slam_every * dt)
-                if estimate.covariance is not None:
-                    guess_cov = estimate.covariance
                 last_match_t, matches_in_row = t + dt, matches_in_row + 1
             else:
                 matches_in_row = 0

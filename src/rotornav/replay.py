@@ -35,6 +35,9 @@ LOG_PRESET = {
             "min_points": 20,
             "virtual_window_m": 0.1,
             "virtual_window_rel": 0.0,
+            # No mean shift: with three steps aces matched 98.2 % (4 new maps) instead of 99.1 %
+            # and mit-csail's ATE went from 0.12 to 0.21 m (intel gained: 98.7 -> 99.1 %).
+            "virtual_recentre": 0,
             "recasts": 2,  # key-framed scans move far: with one re-cast mit-csail matched 84 % instead of 100 %
             "coarse_xy_m": 1.5,
             "coarse_psi_deg": 100.0,

@@ -66,15 +66,18 @@ class OccupancyGrid:
         )
 
     def virtual_scan(self, pose: Pose2, angles_rad, max_range_m: float, threshold: int | None = None,
-                     window_m: float = 0.0, window_rel: float = 0.0) -> np.ndarray:
+                     window_m: float = 0.0, window_rel: float = 0.0, recentre: int = 0) -> np.ndarray:
         """Ranges from ``pose`` along ``angles_rad`` (sensor frame, relative to pose.psi) to
         the first cell whose count reaches the threshold: the distance along the ray to the
         foot of that cell's centre, m; +inf where none lies within ``max_range_m``. With a
         depth window (``window_m`` + ``window_rel`` x range > 0), the hit-weighted middle of
-        the cells within it, as the scan matcher casts."""
+        the cells within it, as the scan matcher casts; ``recentre`` > 0 then centres the
+        window on that middle and takes it again, this many times (a mean shift)."""
+        if recentre < 0:
+            raise ValueError(f"recentre must be 0 or more, got {recentre}")
         angles = pose.psi + np.ascontiguousarray(angles_rad, dtype=np.float64).ravel()
         return self._grid.virtual_scan(pose.x, pose.y, angles, float(max_range_m), self._threshold(threshold),
-                                       float(window_m), float(window_rel))
+                                       float(window_m), float(window_rel), int(recentre))
 
     def cell_of(self, x: float, y: float) -> tuple[int, int]:
         """(ix, iy) of the cell holding point (x, y)."""

@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from rotornav import _core
 from rotornav.config import MatcherSettings
 from rotornav.geometry import Pose2
@@ -42,7 +44,7 @@ def core_settings(s: MatcherSettings, threshold: int, max_range_m: float) -> _co
     c.sigma_m, c.sigma_rel, c.gate = s.sigma_m, s.sigma_rel, s.gate
     c.jump_m, c.norm, c.min_points = s.jump_m, 1 if s.norm == "l1" else 2, s.min_points
     c.threshold, c.virtual_window_m, c.max_range_m, c.recasts = threshold, s.virtual_window_m, max_range_m, s.recasts
-    c.virtual_window_rel, c.first_stride = s.virtual_window_rel, s.first_stride
+    c.virtual_window_rel, c.virtual_recentre, c.first_stride = s.virtual_window_rel, s.virtual_recentre, s.first_stride
     c.recast_xy_m, c.recast_psi_rad = s.recast_xy_m, math.radians(s.recast_psi_deg)
     c.coarse_xy_m, c.coarse_psi_rad = s.coarse_xy_m, math.radians(s.coarse_psi_deg)
     c.coarse_res_psi_rad = math.radians(s.coarse_res_psi_deg)
@@ -98,9 +100,20 @@ class ScanMatcher:
             self._field_grid, self._field_hits = grid, grid._grid.hits_added
         return self._field
 
-    def match(self, scan: LaserScan, guess: Pose2, grid: OccupancyGrid) -> MatchResult:
-        """Matches ``scan`` against ``grid`` from ``guess`` (global frame)."""
+    def match(self, scan: LaserScan, guess: Pose2, grid: OccupancyGrid, guess_cov=None) -> MatchResult:
+        """Matches ``scan`` against ``grid`` from ``guess`` (global frame). With ``guess_cov``,
+        the guess's 2 x 2 position covariance (m^2, global frame), the guess is also a prior:
+        the search minimises the objective plus d' inv(guess_cov) d / (2 prior_points) for a
+        position d away from the guess, the objective being a mean over the scan's points
+        that counts as ``prior_points`` independent ones."""
         c = core_settings(self.settings, grid.hit_threshold, scan.range_max)
+        if guess_cov is not None:
+            cov = np.asarray(guess_cov, dtype=float)
+            if cov.shape != (2, 2) or not np.all(np.isfinite(cov)) or not np.allclose(cov, cov.T) \
+                    or np.linalg.eigvalsh(cov)[0] <= 0:
+                raise ValueError(f"guess_cov must be a symmetric positive-definite 2 x 2 covariance in m^2, got {guess_cov!r}")
+            a = np.linalg.inv(cov) / (2.0 * self.settings.prior_points)
+            c.prior_xx, c.prior_xy, c.prior_yy = float(a[0, 0]), float(a[0, 1]), float(a[1, 1])
         field = self._likelihood_field(grid, guess) if self.coarse else None
         r = _core.match_scan(grid._grid, field, scan.ranges, scan.angle_min, scan.angle_increment,
                              scan.range_min, scan.range_max, guess.x, guess.y, guess.psi, c)

@@ -6,8 +6,6 @@ import math
 import time
 from dataclasses import dataclass
 
-import numpy as np
-
 from rotornav.config import GridSettings, SlamSettings
 from rotornav.geometry import Pose2, wrap_angle
 from rotornav.sensors.laser import LaserScan
@@ -32,10 +30,6 @@ class Estimate:
     velocity_body: tuple[float, float]    # (u forward, v left) in the body frame, m/s
     yaw_rate: float              # rad/s
     match: MatchResult | None    # the matcher's full result; None for the seeding scan
-    covariance: np.ndarray | None = None  # 2 x 2 position covariance of a pose fused with a prior, m^2
-
-
-_FUSION_LEVER_M = 5.0  # heading steps of match_covariance: the position step over this lever, rad
 
 
 class Slam:
@@ -108,8 +102,8 @@ class Slam:
         ``max_shift_m``, a match that moves the pose farther than that from the guess is no
         match (an innovation gate, for guesses known to be good: a predicted pose). With
         ``guess_cov`` (the guess's 2 x 2 position covariance, m^2, from a caller that
-        predicts it, such as the mission's onboard model), a good match's position is fused
-        with the guess by their covariances before it enters the map (see fuse)."""
+        predicts it, such as the mission's onboard model), the guess is a prior of the match
+        (ScanMatcher.match): where the scan cannot tell positions apart, the guess decides."""
         t0 = time.perf_counter()
         s = self.settings
         match = None
@@ -117,7 +111,7 @@ class Slam:
             # The known start pose seeds the map.
             pose, matched, error, fraction, points, iterations = guess, True, 0.0, 1.0, int(scan.valid.sum()), 0
         else:
-            match = self.matcher.match(scan, guess, self.grid)
+            match = self.matcher.match(scan, guess, self.grid, guess_cov)
             matched = (
                 math.isfinite(match.error)
                 and match.inlier_error <= s.max_error
@@ -127,9 +121,6 @@ class Slam:
             )
             pose = match.pose if matched else guess  # a bad match says nothing better than the guess
             error, fraction, points, iterations = match.inlier_error, match.inlier_fraction, match.points, match.iterations
-        covariance = None
-        if matched and match is not None and guess_cov is not None:
-            pose, covariance = self.fuse(scan, match.pose, guess, np.asarray(guess_cov, dtype=float))
         updated = False
         if matched and self._is_key(pose):
             mapped = scan
@@ -141,7 +132,7 @@ class Slam:
                 self._last_key = pose
         vg, vb, yaw_rate = self._velocities(pose, scan.stamp)
         estimate = Estimate(pose, scan.stamp, matched, updated, error, fraction, points, iterations,
-                            time.perf_counter() - t0, vg, vb, yaw_rate, match, covariance)
+                            time.perf_counter() - t0, vg, vb, yaw_rate, match)
         self.estimates.append(estimate)
         return estimate
 
@@ -171,49 +162,6 @@ class Slam:
         for g in [*self.submaps, self.grid]:
             whole.merge(g)
         return whole
-
-    def match_covariance(self, scan: LaserScan, pose: Pose2) -> np.ndarray:
-        """The 2 x 2 position covariance of a match at ``pose``, m^2: the inverse of the
-        information the scan's beams carry, from the virtual scan's range gradients (one-sided
-        differences over ``fusion_step_m``, edges of the view left out) and the range noise,
-        scaled by ``fusion_scale`` and with ``fusion_floor_m`` added on each axis. Along a
-        corridor it is long and thin: the side walls fix the cross-track position, only
-        the far end the along-track one."""
-        s, ms = self.settings, self.settings.matcher
-        d, dpsi = s.fusion_step_m, s.fusion_step_m / _FUSION_LEVER_M
-
-        def cast(x: float, y: float, psi: float) -> np.ndarray:
-            return self.grid.virtual_scan(Pose2(x, y, psi), scan.angles, scan.range_max,
-                                          window_m=ms.virtual_window_m, window_rel=ms.virtual_window_rel)
-
-        v0 = cast(pose.x, pose.y, pose.psi)
-        with np.errstate(invalid="ignore"):  # a beam with no return in both casts: inf - inf, left out below
-            jac = np.stack([(cast(pose.x + d, pose.y, pose.psi) - v0) / d, (cast(pose.x, pose.y + d, pose.psi) - v0) / d,
-                            (cast(pose.x, pose.y, pose.psi + dpsi) - v0) / dpsi], axis=1)
-            # A gradient steeper than these crosses an edge of the view (a door frame, an occlusion).
-            ok = (np.isfinite(scan.ranges) & np.all(np.isfinite(jac), axis=1) & (np.abs(jac[:, 0]) < 3)
-                  & (np.abs(jac[:, 1]) < 3) & (np.abs(jac[:, 2]) < 3 * _FUSION_LEVER_M))
-        sigma = ms.sigma_m + ms.sigma_rel * v0[ok]
-        info = (jac[ok] / sigma[:, None] ** 2).T @ jac[ok]
-        try:
-            cov = np.linalg.inv(info)[:2, :2]
-        except np.linalg.LinAlgError:
-            cov = None
-        if cov is None or not np.all(np.isfinite(cov)):
-            cov = np.diag([1e6, 1e6])  # no information: the prior decides
-        return s.fusion_scale ** 2 * cov + s.fusion_floor_m ** 2 * np.eye(2)
-
-    def fuse(self, scan: LaserScan, matched: Pose2, guess: Pose2, guess_cov: np.ndarray) -> tuple[Pose2, np.ndarray]:
-        """The matched position fused with the guess's by their covariances (a Kalman update:
-        along a corridor the prediction carries the along-track position, the scan the
-        cross-track one), the matched heading kept; returns the pose and its covariance."""
-        if guess_cov.shape != (2, 2) or not np.all(np.isfinite(guess_cov)):
-            raise ValueError(f"guess_cov must be a finite 2 x 2 covariance, got {guess_cov!r}")
-        r = self.match_covariance(scan, matched)
-        gain = guess_cov @ np.linalg.inv(guess_cov + r)
-        xy = np.array([guess.x, guess.y]) + gain @ np.array([matched.x - guess.x, matched.y - guess.y])
-        cov = (np.eye(2) - gain) @ guess_cov
-        return Pose2(float(xy[0]), float(xy[1]), matched.psi), 0.5 * (cov + cov.T)
 
     def _velocities(self, pose: Pose2, stamp: float):
         """Velocities from the displacement since the last estimate: global, body, yaw rate."""
