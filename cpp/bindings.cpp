@@ -242,6 +242,9 @@ NB_MODULE(_core, m) {
       .def_ro("iterations", &MatchResult::iterations)
       .def_ro("passes", &MatchResult::passes)
       .def_ro("coarse_score", &MatchResult::coarse_score)
+      .def_ro("hxx", &MatchResult::hxx)
+      .def_ro("hxy", &MatchResult::hxy)
+      .def_ro("hyy", &MatchResult::hyy)
       ;
 
   nb::class_<LikelihoodField>(m, "LikelihoodField")

@@ -330,6 +330,23 @@ struct Beams {
   }
 };
 
+// The objective's Hessian in global x and y at `shift` of a pass whose pose has heading psi,
+// by central differences over kHessianStep; into out.hxx, hxy, hyy. The step spans a wall's
+// noisy band, so it measures the basin, not the bumps within it: at 2 cm the cells' stair-
+// steps along a warehouse aisle read as 0.8 cm of along-track precision, where the scan
+// alone was 17 cm off (RMS); at 10 cm the aisle's curvature is a tenth of that.
+constexpr double kHessianStep = 0.1;  // m
+void scan_hessian(const ShiftObjective& f, const double shift[3], double psi, MatchResult& out) {
+  const double c = std::cos(psi), sn = std::sin(psi), h = kHessianStep;
+  auto at = [&](double gx, double gy) {  // a global step, turned into the pass's frame
+    return f(shift[0] + c * gx + sn * gy, shift[1] - sn * gx + c * gy, shift[2]).value;
+  };
+  const double f0 = at(0, 0);
+  out.hxx = (at(h, 0) - 2 * f0 + at(-h, 0)) / (h * h);
+  out.hyy = (at(0, h) - 2 * f0 + at(0, -h)) / (h * h);
+  out.hxy = (at(h, h) - at(h, -h) - at(-h, h) + at(-h, -h)) / (4 * h * h);
+}
+
 // The pattern search with its re-casts from one start pose (steps 3 to 10 of Algorithm 1).
 MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, const Beams& beams, double x, double y,
                    double psi, const MatchSettings& s, bool bounded, double gx, double gy) {
@@ -352,6 +369,9 @@ MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, const Bea
     const ShiftObjective f(pts, virt, angle_min, increment, s, pass == s.recasts ? 1 : stride);
     region.px = x, region.py = y, region.ppsi = psi;
     const SearchResult r = pattern_search(f, step, s, region);
+    const bool last = pass == s.recasts || !std::isfinite(r.best.value) ||
+                      (std::hypot(r.shift[0], r.shift[1]) < s.recast_xy_m && std::abs(r.shift[2]) < s.recast_psi_rad);
+    if (last && s.has_prior() && std::isfinite(r.best.value)) scan_hessian(f, r.shift, psi, out);
     out.iterations += r.evaluations;
     out.passes = pass + 1;
     out.error = r.best.value;

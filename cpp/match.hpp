@@ -56,6 +56,7 @@ struct MatchSettings {
   // semi-definite; all 0: none). Where the scan cannot tell positions apart (along an aisle)
   // the guess decides.
   double prior_xx = 0.0, prior_xy = 0.0, prior_yy = 0.0;
+  bool has_prior() const { return prior_xx != 0.0 || prior_xy != 0.0 || prior_yy != 0.0; }
   double prior(double dx, double dy) const { return prior_xx * dx * dx + 2.0 * prior_xy * dx * dy + prior_yy * dy * dy; }
 };
 
@@ -114,6 +115,11 @@ struct MatchResult {
   int iterations = 0;             // objective evaluations, all passes
   int passes = 0;                 // search passes (1 + re-casts done)
   double coarse_score = -1;       // fraction of likelihood of the coarse start (-1: not run)
+  // With a prior: the objective's own Hessian in x and y at the estimate (global frame, per
+  // m^2; central differences over 10 cm steps, the final pass's virtual scan), beside the
+  // prior's 2 * [[prior_xx, prior_xy], [prior_xy, prior_yy]]: how much of the estimate's pull
+  // from the guess the scan made. NaN without a prior.
+  double hxx = NAN, hxy = NAN, hyy = NAN;
 };
 
 // Matches a scan (beam i at angle_min + i * increment in the sensor frame) against the grid,

@@ -106,3 +106,28 @@ def test_tracking_target_closes_the_position_error():
     t = tracking_target([0, 0, 0], [0, 0, 0], [0, 0.1, 0], [0, 0, 0], 0.0, 0.2, 0.5)
     assert t == pytest.approx([0, 0.2, 0, 0])
     assert len(CONTROL_NAMES) == 4
+
+
+def test_estimate_velocity_takes_only_the_scans_share_of_an_innovation():
+    """OnboardEstimate.correct: the position becomes the SLAM pose either way; the velocity
+    gains velocity_gain x (share @ innovation) / dt. Analytic: a 1 cm x 2 cm innovation over
+    0.2 s at gain 0.3 adds (1.5, 3) cm/s with no share or the identity, (0, 3) cm/s when the
+    scan made none of the x move (share diag(0, 1))."""
+    from rotornav.control.estimator import OnboardEstimate
+    from rotornav.geometry import Pose2
+    from rotornav.vehicle.model import velocity
+
+    ivs = InverseSimulation()
+    base = ivs.trim.state
+
+    def corrected(share):
+        est = OnboardEstimate(ivs.helicopter, base, velocity_gain=0.3)
+        p = est.pose
+        v0 = velocity(est.state).copy()
+        est.correct(Pose2(p.x + 0.01, p.y + 0.02, p.psi), 0.2, share)
+        assert (est.pose.x, est.pose.y) == pytest.approx((p.x + 0.01, p.y + 0.02), abs=1e-12)
+        return (velocity(est.state) - v0)[:2]
+
+    assert corrected(None) == pytest.approx([0.015, 0.03], abs=1e-12)
+    assert corrected(np.eye(2)) == pytest.approx([0.015, 0.03], abs=1e-12)
+    assert corrected(np.diag([0.0, 1.0])) == pytest.approx([0.0, 0.03], abs=1e-12)

@@ -270,7 +270,7 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
             slam_ok.append(matched)
             t_ctl = time.perf_counter()
             if matched:
-                est.correct(estimate.pose, slam_every * dt)
+                est.correct(estimate.pose, slam_every * dt, estimate.match.scan_share() if estimate.match else None)
                 last_match_t, matches_in_row = t + dt, matches_in_row + 1
             else:
                 matches_in_row = 0

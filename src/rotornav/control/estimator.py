@@ -46,11 +46,17 @@ class OnboardEstimate:
         for name, value in reading.items():
             self.state[_SENSED[name]] = value
 
-    def correct(self, pose: Pose2, dt_s: float) -> None:
+    def correct(self, pose: Pose2, dt_s: float, share=None) -> None:
         """A SLAM pose: the position and heading become it, and ``velocity_gain`` of the
-        position innovation per ``dt_s`` is added to the ground velocity."""
+        position innovation per ``dt_s`` is added to the ground velocity. With ``share`` (2 x
+        2, MatchResult.scan_share) only the part of the innovation the scan made counts for
+        the velocity: where a prior made the rest, the innovation is the scan's noise
+        scaled down, and the velocity would walk on it (an alpha-beta filter's velocity gain
+        goes with the square of its position gain)."""
         here = position(self.state)
         innovation = np.array([pose.x - here[0], pose.y - here[1], 0.0])
+        if share is not None:
+            innovation[:2] = np.asarray(share) @ innovation[:2]
         v = velocity(self.state) + self.velocity_gain * innovation / dt_s
         self.state[6] = self.state[6] + wrap_angle(-pose.psi - self.state[6])  # model heading is -psi
         self.state = with_velocity(self.state, v)

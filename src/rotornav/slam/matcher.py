@@ -28,6 +28,19 @@ class MatchResult:
     iterations: int        # objective evaluations, all passes
     passes: int            # search passes: 1 + re-casts done
     coarse_score: float    # mean likelihood at the coarse start's best pose; -1 when not run
+    scan_hessian: np.ndarray | None = None  # with a prior: the objective's 2 x 2 Hessian in x, y at the estimate, per m^2
+    prior_hessian: np.ndarray | None = None  # ... and the prior's, in the same units
+
+    def scan_share(self) -> np.ndarray | None:
+        """With a prior: the 2 x 2 share of the estimate's move from the guess that the scan
+        made, H_scan (H_scan + H_prior)^-1 (the scan's Hessian clipped to positive
+        semi-definite): near the identity where the scan fixes the position, near zero
+        along an aisle where the guess did. None without a prior."""
+        if self.scan_hessian is None or not np.all(np.isfinite(self.scan_hessian)):
+            return None
+        w, v = np.linalg.eigh(0.5 * (self.scan_hessian + self.scan_hessian.T))
+        hs = (v * np.maximum(w, 0.0)) @ v.T
+        return hs @ np.linalg.inv(hs + self.prior_hessian)
 
     @property
     def inlier_fraction(self) -> float:
@@ -117,5 +130,9 @@ class ScanMatcher:
         field = self._likelihood_field(grid, guess) if self.coarse else None
         r = _core.match_scan(grid._grid, field, scan.ranges, scan.angle_min, scan.angle_increment,
                              scan.range_min, scan.range_max, guess.x, guess.y, guess.psi, c)
+        hessians = (None, None)
+        if guess_cov is not None:
+            hessians = (np.array([[r.hxx, r.hxy], [r.hxy, r.hyy]]),
+                        2.0 * np.array([[c.prior_xx, c.prior_xy], [c.prior_xy, c.prior_yy]]))
         return MatchResult(Pose2(r.x, r.y, r.psi), r.error, r.inlier_rms_m, r.inlier_error, r.points, r.inliers,
-                           r.valid_points, r.iterations, r.passes, r.coarse_score)
+                           r.valid_points, r.iterations, r.passes, r.coarse_score, *hessians)
