@@ -36,7 +36,9 @@ LOG_PRESET = {
             "virtual_window_m": 0.1,
             "virtual_window_rel": 0.0,
             # No mean shift: with three steps aces matched 98.2 % (4 new maps) instead of 99.1 %
-            # and mit-csail's ATE went from 0.12 to 0.21 m (intel gained: 98.7 -> 99.1 %).
+            # and mit-csail's ATE went from 0.12 to 0.21 m (intel gained: 98.7 -> 99.1 %). With
+            # the window at 0.2 m as well: RPE aces 3.38 cm (99.1 %), intel 2.38 cm (99.1 %), but
+            # mit-csail matched 99.5 %, and its one new map took the ATE to 3.1 m.
             "virtual_recentre": 0,
             "recasts": 2,  # key-framed scans move far: with one re-cast mit-csail matched 84 % instead of 100 %
             "coarse_xy_m": 1.5,
