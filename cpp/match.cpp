@@ -369,7 +369,8 @@ MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, const Bea
     const ShiftObjective f(pts, virt, angle_min, increment, s, pass == s.recasts ? 1 : stride);
     region.px = x, region.py = y, region.ppsi = psi;
     const SearchResult r = pattern_search(f, step, s, region);
-    const bool last = pass == s.recasts || !std::isfinite(r.best.value) ||
+    // After the last pass (see the re-cast rule below), with a prior: the scan's own curvature.
+    const bool last = pass == s.recasts ||
                       (std::hypot(r.shift[0], r.shift[1]) < s.recast_xy_m && std::abs(r.shift[2]) < s.recast_psi_rad);
     if (last && s.has_prior() && std::isfinite(r.best.value)) scan_hessian(f, r.shift, psi, out);
     out.iterations += r.evaluations;
