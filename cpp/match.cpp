@@ -131,25 +131,29 @@ struct SearchResult {
 // towards the guess, both checked for a shift of the current pass's pose.
 struct TrustRegion {
   double x0, y0, psi0;  // where the refinement started
-  double px, py, ppsi;  // the pose of the current pass, whose frame the shifts are in
   double gx, gy;        // the guess, for the prior
+  const MatchSettings& s;
   double r_xy_m = 0.0, r_psi_rad = 0.0;  // 0: unbounded
-  const MatchSettings* s = nullptr;
+  double px = 0, py = 0, ppsi = 0, c = 1, sn = 0;  // the current pass's pose (the shifts' frame)
+  void set_pass(double x, double y, double psi) {
+    px = x, py = y, ppsi = psi, c = std::cos(psi), sn = std::sin(psi);
+  }
   void global(const double shift[3], double& x, double& y) const {
-    const double c = std::cos(ppsi), sn = std::sin(ppsi);
     x = px + c * shift[0] - sn * shift[1];
     y = py + sn * shift[0] + c * shift[1];
   }
   bool allows(const double shift[3]) const {
+    if (r_xy_m <= 0.0 && r_psi_rad <= 0.0) return true;
     double x, y;
     global(shift, x, y);
     return (r_xy_m <= 0.0 || std::hypot(x - x0, y - y0) <= r_xy_m) &&
            (r_psi_rad <= 0.0 || std::abs(std::remainder(ppsi + shift[2] - psi0, 2 * M_PI)) <= r_psi_rad);
   }
   double prior(const double shift[3]) const {
+    if (!s.has_prior()) return 0.0;
     double x, y;
     global(shift, x, y);
-    return s->prior(x - gx, y - gy);
+    return s.prior(x - gx, y - gy);
   }
 };
 
@@ -353,8 +357,7 @@ MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, const Bea
   const std::size_t n = beams.n;
   const double angle_min = beams.angle_min, increment = beams.increment;
   MatchResult out;
-  TrustRegion region{x, y, psi, x, y, psi, gx, gy};
-  region.s = &s;
+  TrustRegion region{x, y, psi, gx, gy, s};
   if (bounded) region.r_xy_m = s.refine_radius_xy_m, region.r_psi_rad = s.refine_radius_psi_rad;
   std::vector<double> virt(n);
   double step[3] = {s.step_xy_m, s.step_xy_m, s.step_psi_rad};
@@ -367,7 +370,7 @@ MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, const Bea
     // Steps 5 to 10: search the shift.
     const std::size_t stride = static_cast<std::size_t>(std::max(1, s.first_stride >> pass));
     const ShiftObjective f(pts, virt, angle_min, increment, s, pass == s.recasts ? 1 : stride);
-    region.px = x, region.py = y, region.ppsi = psi;
+    region.set_pass(x, y, psi);
     const SearchResult r = pattern_search(f, step, s, region);
     // After the last pass (see the re-cast rule below), with a prior: the scan's own curvature.
     const bool last = pass == s.recasts ||
