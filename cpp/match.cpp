@@ -372,10 +372,11 @@ MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, const Bea
     const ShiftObjective f(pts, virt, angle_min, increment, s, pass == s.recasts ? 1 : stride);
     region.set_pass(x, y, psi);
     const SearchResult r = pattern_search(f, step, s, region);
-    // After the last pass (see the re-cast rule below), with a prior: the scan's own curvature.
-    const bool last = pass == s.recasts ||
-                      (std::hypot(r.shift[0], r.shift[1]) < s.recast_xy_m && std::abs(r.shift[2]) < s.recast_psi_rad);
-    if (last && s.has_prior() && std::isfinite(r.best.value)) scan_hessian(f, r.shift, psi, out);
+    // A pass that barely moved needs no re-cast (below).
+    const bool barely_moved = std::hypot(r.shift[0], r.shift[1]) < s.recast_xy_m && std::abs(r.shift[2]) < s.recast_psi_rad;
+    // After the last pass, with a prior: the scan's own curvature.
+    if ((pass == s.recasts || barely_moved) && s.has_prior() && std::isfinite(r.best.value))
+      scan_hessian(f, r.shift, psi, out);
     out.iterations += r.evaluations;
     out.passes = pass + 1;
     out.error = r.best.value;
@@ -385,8 +386,7 @@ MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, const Bea
     out.inlier_error = r.best.inliers > 0 ? r.best.inlier_u / r.best.inliers : kInf;
     if (!std::isfinite(r.best.value)) break;
     compose(x, y, psi, r.shift);
-    // A pass that barely moved needs no re-cast; later passes start from small steps.
-    if (std::hypot(r.shift[0], r.shift[1]) < s.recast_xy_m && std::abs(r.shift[2]) < s.recast_psi_rad) break;
+    if (barely_moved) break;  // later passes start from small steps
     step[0] = step[1] = std::max(s.tol_xy_m * 8, std::min(s.step_xy_m, 0.25 * std::hypot(r.shift[0], r.shift[1]) + s.tol_xy_m * 8));
     step[2] = std::max(s.tol_psi_rad * 8, std::min(s.step_psi_rad, 0.25 * std::abs(r.shift[2]) + s.tol_psi_rad * 8));
   }
