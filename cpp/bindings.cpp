@@ -161,17 +161,17 @@ NB_MODULE(_core, m) {
            "recentre"_a = 0)
       .def("copy", [](const HitGrid& g) { return HitGrid(g); })
       .def("window",
-           [](const HitGrid& g, std::int64_t ix0, std::int64_t iy0, int nx, int ny) {
+           [](const HitGrid& g, std::int64_t ix0, std::int64_t iy0, int nx, int ny, int factor) {
              if (nx <= 0 || ny <= 0) throw std::invalid_argument("window must have positive size");
              std::uint16_t* out;
              auto arr = owned<std::uint16_t>(ny, nx, &out, true);
              {
                nb::gil_scoped_release release;
-               g.window(ix0, iy0, nx, ny, out);
+               g.window(ix0, iy0, nx, ny, out, factor);
              }
              return arr;
            },
-           "ix0"_a, "iy0"_a, "nx"_a, "ny"_a)
+           "ix0"_a, "iy0"_a, "nx"_a, "ny"_a, "factor"_a = 1)
       .def("coarsen",
            [](const HitGrid& g, int factor, std::uint16_t threshold, std::int64_t cx0, std::int64_t cy0, int cnx, int cny,
               std::uint32_t min_hits, bool free_space) {

@@ -317,9 +317,14 @@ void HitGrid::virtual_scan(double x, double y, const double* angles_rad, std::si
                         window_rel, recentre);
 }
 
-void HitGrid::window(std::int64_t ix0, std::int64_t iy0, int nx, int ny, std::uint16_t* out) const {
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) out[static_cast<std::size_t>(j) * nx + i] = count(ix0 + i, iy0 + j);
+void HitGrid::window(std::int64_t ix0, std::int64_t iy0, int nx, int ny, std::uint16_t* out, int factor) const {
+  if (factor < 1) throw std::invalid_argument("window factor must be at least 1");
+  std::fill(out, out + static_cast<std::size_t>(nx) * ny, std::uint16_t{0});
+  for_each_hit(1, ix0 * factor, iy0 * factor, (ix0 + nx) * factor - 1, (iy0 + ny) * factor - 1,
+               [&](std::int64_t ix, std::int64_t iy, std::uint16_t c) {
+                 std::uint16_t& o = out[static_cast<std::size_t>(floor_div(iy, factor) - iy0) * nx + (floor_div(ix, factor) - ix0)];
+                 o = std::max(o, c);
+               });
 }
 
 void HitGrid::coarsen(int factor, std::uint16_t threshold, std::int64_t cx0, std::int64_t cy0,

@@ -73,9 +73,10 @@ class HitGrid {
     ix0 = tx0_ * kTile, iy0 = ty0_ * kTile, ix1 = (tx0_ + tnx_) * kTile, iy1 = (ty0_ + tny_) * kTile;
   }
 
-  // Hit counts of the window of nx x ny cells starting at cell (ix0, iy0), row-major with
-  // row 0 at iy0 (the lowest y); zero where nothing was seen.
-  void window(std::int64_t ix0, std::int64_t iy0, int nx, int ny, std::uint16_t* out) const;
+  // Hit counts of the window of nx x ny cells of factor x factor fine cells (the largest
+  // count among them) starting at such cell (ix0, iy0), row-major with row 0 at iy0 (the
+  // lowest y); zero where nothing was seen. Only allocated tiles are visited.
+  void window(std::int64_t ix0, std::int64_t iy0, int nx, int ny, std::uint16_t* out, int factor = 1) const;
 
   // Marks coarse cells of factor x factor fine cells whose fine cells at or over threshold
   // hold at least min_hits hits together, in the window of cnx x cny coarse cells from

@@ -150,6 +150,29 @@ def test_coarsen_matches_numpy_reference():
         grid.coarsen(0.015)
 
 
+def test_pooled_counts_match_numpy_reference():
+    xs, ys = hit_points(2)
+    grid = OccupancyGrid(cell_m=CELL)
+    rng = np.random.default_rng(3)
+    for x, y in zip(xs, ys):
+        grid.add_hits(x, y, int(rng.integers(1, 9)))
+    pooled, x0, y0, cell = grid.pooled_counts(0.05)
+    assert cell == pytest.approx(0.05)
+    # Reference: the largest count of the 10 mm cells in each 5 cm cell, from the points'
+    # own counts (cells aligned to the origin, as the pooled ones are).
+    want = {}
+    for x, y in zip(xs, ys):
+        fine = (math.floor(y / CELL), math.floor(x / CELL))
+        want[fine] = grid.hit_count(x, y)
+    ref = {}
+    for (r, c), n in want.items():
+        key = (r // 5, c // 5)
+        ref[key] = max(ref.get(key, 0), n)
+    rows, cols = np.nonzero(pooled)
+    got = {(int(r + round(y0 / cell)), int(c + round(x0 / cell))): int(pooled[r, c]) for r, c in zip(rows, cols)}
+    assert got == ref
+
+
 def test_write_map_round_trip(tmp_path):
     xs, ys = hit_points(2, 500)
     grid = OccupancyGrid(cell_m=0.05)

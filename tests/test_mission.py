@@ -45,6 +45,16 @@ def test_small_world_is_reached_without_collision(flight):
     assert np.allclose(np.diff(T["t"]), 0.1)
 
 
+def test_flight_figure_shows_the_middle_of_the_flight(flight):
+    from rotornav.viz.mission_plot import _chosen
+
+    first, middle, last = _chosen(flight.snapshots)
+    assert first.time_s == 0.0 and last.time_s == flight.telemetry["t"][-1]
+    # The middle picture is neither end: within a sixth of the flight of its half time
+    # (snapshots come every 2 s of a flight of about 10 s).
+    assert abs(middle.time_s - last.time_s / 2) <= last.time_s / 6
+
+
 def test_same_seed_same_flight(flight):
     again = fly_mission(two_rooms(), Pose2(1.0, 1.0, 0.0), (7.0, 3.0), Settings(), seed=0)
     for name, values in flight.telemetry.items():

@@ -196,7 +196,7 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
         if not recovering and (replan_now or due or settled):
             plan = planner.step(slam.grid, pose, goal, speed)
             replan_now, next_plan_t, last_plan_t = False, t + 1.0 / m.planner_rate_hz, t
-            if not snapshots or plan.status != "flying" or t - snapshots[-1].time_s >= 10.0:
+            if not snapshots or plan.status != "flying" or t - snapshots[-1].time_s >= 2.0:  # flight.png picks three
                 t_snap = time.perf_counter()  # the figure's record, not the planner's work
                 snapshots.append(_snapshot(t, slam.grid, plan, true_track, est_track))
                 t_plan += time.perf_counter() - t_snap

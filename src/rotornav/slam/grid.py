@@ -125,13 +125,9 @@ class OccupancyGrid:
     def pooled_counts(self, cell_m: float) -> tuple[np.ndarray, float, float, float]:
         """Hit counts of every cell hit, max-pooled to cells of about ``cell_m`` (a whole
         multiple of the grid's, so thin walls stay whole), as (counts, x0, y0, pooled cell)."""
-        counts, x0, y0 = self.counts()
         f = max(1, round(cell_m / self.cell_m))
-        rows, cols = counts.shape
-        padded = np.zeros((-(-rows // f) * f, -(-cols // f) * f), dtype=counts.dtype)
-        padded[:rows, :cols] = counts
-        pooled = padded.reshape(padded.shape[0] // f, f, padded.shape[1] // f, f).max(axis=(1, 3))
-        return pooled, x0, y0, f * self.cell_m
+        ix0, iy0, nx, ny = self._window(None, f)
+        return self._grid.window(ix0, iy0, nx, ny, f), ix0 * f * self.cell_m, iy0 * f * self.cell_m, f * self.cell_m
 
     def _window(self, bounds, factor: int) -> tuple[int, int, int, int]:
         """Window (first index, count) in cells of ``factor`` x the grid's, covering bounds."""

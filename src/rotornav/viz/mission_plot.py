@@ -17,12 +17,16 @@ from rotornav.viz.figure import save_png  # noqa: E402
 
 
 def _chosen(snapshots):
-    """The first snapshot, one in the middle (a turn or a hover if any), the last."""
-    if len(snapshots) <= 3:
-        return list(snapshots) + [snapshots[-1]] * (3 - len(snapshots))
-    inner = snapshots[1:-1]
-    middle = next((s for s in inner[len(inner) // 3:] if s.status == "turn"), inner[len(inner) // 2])
-    return [snapshots[0], middle, snapshots[-1]]
+    """The first snapshot, one from the middle of the flight (a turn in its middle third if
+    any, else the one nearest half time), the last."""
+    first, last = snapshots[0], snapshots[-1]
+    inner = [s for s in snapshots[1:-1] if first.time_s < s.time_s < last.time_s]
+    if not inner:
+        return [first, last, last] if len(snapshots) > 1 else [first] * 3
+    span = last.time_s - first.time_s
+    turns = [s for s in inner if s.status == "turn" and abs(s.time_s - first.time_s - span / 2) <= span / 6]
+    middle = min(turns or inner, key=lambda s: abs(s.time_s - first.time_s - span / 2))
+    return [first, middle, last]
 
 
 def draw_snapshot(ax, world, snap, goal, radius_m: float, legend: bool = False) -> None:
