@@ -1,6 +1,7 @@
 """The rotornav command, run as a user runs it (typer's runner, in-process)."""
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -11,6 +12,7 @@ from typer.testing import CliRunner
 import rotornav
 from rotornav.cli import app
 from rotornav.config import load_settings
+from rotornav.io.tum import read_tum
 from rotornav.world import load, read_map
 
 runner = CliRunner()
@@ -138,8 +140,8 @@ def test_slam_bad_input(tmp_path):
 
 def test_slam_on_the_real_logs(shared_data, tmp_path):
     """The shared Radish logs run end to end, laser only, against GMapping's poses: at least
-    98 % matched on each (measured 98.7, 99.1 and 100 %). mit-csail and intel meet the RPE
-    targets too (measured 2.5 cm and 0.32 and 0.38 deg); aces does not yet (3.6 cm)."""
+    98 % matched on each (measured 98.7, 98.2 and 100 %). mit-csail and intel meet the RPE
+    targets too (measured 2.5 cm and 0.32 and 0.39 deg); aces does not yet (3.3 cm)."""
     floors = {"intel": 0.98, "aces": 0.98, "mit-csail": 0.98}
     for name, floor in floors.items():
         out = tmp_path / name
@@ -150,6 +152,24 @@ def test_slam_on_the_real_logs(shared_data, tmp_path):
         ev = json.loads((out / "evaluation.json").read_text())
         if name != "aces":  # the issue's targets: 3 cm and 0.5 deg (median, consecutive scans)
             assert ev["rpe"]["translation_m"]["median"] <= 0.03 and ev["rpe"]["rotation_deg"]["median"] <= 0.5
+        if name in ("intel", "aces"):  # 180-beam logs: the beam layout against the reference
+            assert abs(_median_sideways_m(out / "trajectory.tum", out / "reference.tum")) < 0.003, name
+
+
+def _median_sideways_m(estimated_tum, reference_tum) -> float:
+    """The median sideways part (m) of the difference between the estimated and the
+    reference motion from each scan to the next, in the reference's direction of motion. A
+    beam layout turned by 0.5 deg turns each motion by as much: about 0.8 cm per 1 m step
+    on these logs (measured: beam centres +0.78 and +0.93 cm, CARMEN's layout -0.07 cm)."""
+    _, est = read_tum(estimated_tum)
+    _, ref = read_tum(reference_tum)
+    sideways = []
+    for i in range(len(ref) - 1):
+        a, b = est[i].between(est[i + 1]), ref[i].between(ref[i + 1])
+        step = math.hypot(b.x, b.y)
+        if step > 0.3:  # a direction of motion to measure against
+            sideways.append(((a.y - b.y) * b.x - (a.x - b.x) * b.y) / step)
+    return float(np.median(sideways))
 
 
 def test_plan_known_map_and_explore(tmp_path):

@@ -35,9 +35,9 @@ def test_carmen_flaser_robotlaser_and_skipped(tmp_path):
     assert len(log) == 3 and log.skipped == {"PARAM": 1, "ODOM": 1, "NEFF": 1}
     a, b, c = log[0], log[1], log[2]
     assert a.reference == Pose2(1, 2, 0.5) and c.reference == Pose2(5, 6, 0.1)
-    # 180 beams are beam centres over 180 deg; 361 beams include both ends.
-    assert a.scan.angles[0] == pytest.approx(-math.pi / 2 + math.pi / 360)
-    assert a.scan.angles[-1] == pytest.approx(math.pi / 2 - math.pi / 360)
+    # 180 beams start at -90 deg in 1 deg steps (CARMEN's layout); 361 beams include both ends.
+    assert a.scan.angles[0] == pytest.approx(-math.pi / 2)
+    assert a.scan.angles[-1] == pytest.approx(math.pi / 2 - math.pi / 180)
     assert b.scan.angles[0] == pytest.approx(-math.pi / 2) and b.scan.angles[-1] == pytest.approx(math.pi / 2)
     assert c.scan.angles[-1] == pytest.approx(math.pi / 2)
     assert a.scan.stamp == 1.0 and log.stamps_usable
@@ -125,4 +125,4 @@ def test_ros2_bag_written_with_rosbags_reads_back(tmp_path, storage):
 def test_flaser_angle_spacing():
     assert flaser_angles(181) == (-math.pi / 2, math.pi / 180)
     amin, inc = flaser_angles(180)
-    assert amin + 179 * inc == pytest.approx(math.pi / 2 - math.pi / 360)
+    assert amin == -math.pi / 2 and amin + 179 * inc == pytest.approx(math.pi / 2 - math.pi / 180)

@@ -1,10 +1,13 @@
 """CARMEN laser logs (.log, .clf, gzipped or not): FLASER and ROBOTLASER1 messages.
 
 FLASER beams span 180 deg from -90 deg (right) to +90 deg (left). For 181 or 361 beams
-the first and last beam lie on those limits (spacing pi / (n - 1)); the classic
-180-beam SICK logs are read as beam centres, angle_i = -pi/2 + (i + 1/2) pi / n, which
-matched the shared Radish logs better than the other spacing (rotornav's test on the
-Intel log). The pose fields of each line are kept as its reference pose.
+the first and last beam lie on those limits (spacing pi / (n - 1)). The classic 180-beam
+SICK logs are read as CARMEN lays them out: the first beam at -90 deg, steps of
+180 deg / n, the last at +89 deg. Against the reference poses of the shared Intel and
+ACES logs, that layout leaves no sideways bias in the motion between consecutive scans
+(median -0.07 cm on both), where beam centres (half a step further on) leave +0.78 and
++0.93 cm, and half a step back -0.74 and -0.87 cm: a layout turned by 0.5 deg turns every
+relative motion by as much. The pose fields of each line are kept as its reference pose.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from rotornav.sensors.laser import LaserScan
 def flaser_angles(n: int) -> tuple[float, float]:
     """(angle_min, increment) of an n-beam FLASER message."""
     if n == 180:
-        return -math.pi / 2 + 0.5 * math.pi / n, math.pi / n
+        return -math.pi / 2, math.pi / n
     return -math.pi / 2, math.pi / (n - 1)
 
 
