@@ -9,6 +9,7 @@ from rotornav.config import Settings
 from rotornav.control.reference import REGIMES
 from rotornav.geometry import Pose2
 from rotornav.mission import OUTCOMES, TIMING_FIELDS, fly_mission
+from rotornav.viz.mission_plot import _chosen
 from rotornav.world import World, generate
 
 
@@ -46,8 +47,6 @@ def test_small_world_is_reached_without_collision(flight):
 
 
 def test_flight_figure_shows_the_middle_of_the_flight(flight):
-    from rotornav.viz.mission_plot import _chosen
-
     first, middle, last = _chosen(flight.snapshots)
     assert first.time_s == 0.0 and last.time_s == flight.telemetry["t"][-1]
     # The middle picture is neither end: within a sixth of the flight of its half time
