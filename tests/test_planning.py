@@ -101,8 +101,10 @@ def test_astar_against_moving_ai_optimal_lengths(shared_data):
 def test_astar_bad_input():
     with pytest.raises(ValueError, match="bool array"):
         astar(np.zeros((3, 3), dtype=np.uint8), (0, 0), (2, 2))
-    with pytest.raises(ValueError, match=r"non-empty 2D array .* shape \(3,\)"):
+    with pytest.raises(ValueError, match=r"2D array .* shape \(3,\)"):
         astar(np.zeros(3, dtype=bool), (0, 0), (2, 2))
+    with pytest.raises(NoPathError, match=r"empty \(shape \(0, 4\)\)"):
+        astar(np.zeros((0, 4), dtype=bool), (0, 0), (0, 1))
     with pytest.raises(ValueError, match=r"goal \(5, 0\) lies outside the 3 x 3 grid"):
         astar(np.zeros((3, 3), dtype=bool), (0, 0), (5, 0))
     with pytest.raises(ValueError, match="heuristic"):

@@ -40,11 +40,13 @@ def astar(blocked, start, goal, heuristic: str = "euclidean", jump_points: bool 
     from cell ``start`` to cell ``goal`` (row, col). A straight step costs 1, a diagonal
     sqrt(2), and a diagonal needs both side cells free. With ``jump_points``, jump point
     search: the same optimal length from far fewer expansions (``expanded`` then counts
-    jump points). Raises NoPathError when the goal cannot be reached (or start or goal is
-    blocked)."""
+    jump points). Raises NoPathError when the goal cannot be reached (start or goal
+    blocked, or the grid empty)."""
     b = np.asarray(blocked)
-    if b.ndim != 2 or b.size == 0:
-        raise ValueError(f"blocked must be a non-empty 2D array (rows, cols), got shape {b.shape}")
+    if b.ndim != 2:
+        raise ValueError(f"blocked must be a 2D array (rows, cols), got shape {b.shape}")
+    if b.size == 0:
+        raise NoPathError(f"the grid is empty (shape {b.shape}): no cell to start from")
     if b.dtype != np.bool_:
         raise ValueError(f"blocked must be a bool array (True = blocked), got dtype {b.dtype}")
     if heuristic not in HEURISTICS:
