@@ -290,7 +290,7 @@ class WorldSettings(_Settings):
 class MissionSettings(_Settings):
     """The closed loop: rates, flight regimes, what the simulator disturbs, when to give up."""
 
-    slam_rate_hz: float = Field(5.0, gt=0, le=10, description="SLAM updates per second (the paper: 0.5 to 1); a divisor of the 10 Hz command rate. Measured on 11 worlds: 5 Hz is as accurate as 10 Hz or more (fewer noisy scans thicken the walls), twice as fast, and 2 Hz loses one flight")
+    slam_rate_hz: float = Field(5.0, gt=0, le=10, description="SLAM updates per second (the paper: 0.5 to 1); a divisor of the 10 Hz command rate. Over 102 paired missions 10 Hz gave 0.85 to 0.96 of 5 Hz's SLAM RMS (standard errors 0.06), but flights 8 % longer (the field weighs cells by their hits, which grow with the rate) or, with the field halved, no significant gain, at half the real-time factor; 2 Hz lost a warehouse flight (README: The mission)")
     planner_rate_hz: float = Field(1.0, gt=0, le=10, description="planning cycles per second (the paper: 0.5 to 1); the plan is also renewed at once when new obstacles block it")
     max_time_s: float = Field(300.0, gt=0, le=1e5, description="the flight ends as a timeout after this, s")
     preflight_scans: int = Field(20, ge=0, le=10000, description="scans the laser takes at rest at the known start pose before take-off, added to the map with the first: the map's heading is set by its first scans, and the noise of one scan leaves it 0.06 deg off (median over 102 missions; 0.01 deg with 20)")
