@@ -2,27 +2,59 @@
 through a generated office, Hokuyo defaults with 1.5 % range noise, each guess off the
 truth by up to 0.2 m and 5 deg. Prints the errors against the simulator's truth as JSON.
 
-    python benchmarks/slam_sim.py [--scans 2000] [--world-seed 0] [--seed 0] [--json FILE]
+One flight is one draw of the laser's noise, and flights differ by several times with the
+draw (the map's heading is set by the first matches against a map of one scan), so
+``--seeds N`` flies noise seeds 0..N-1 and adds the distribution over them.
+
+    python benchmarks/slam_sim.py [--scans 2000] [--world-seed 0] [--seed 0] [--seeds N]
+                                  [--jobs 2] [--json FILE]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+from concurrent.futures import ProcessPoolExecutor
+from functools import partial
+
+import numpy as np
 
 from rotornav.bench import slam_flight
+
+
+def spread(rows: list[dict], key: str) -> dict:
+    """Median, 90th percentile and max of one figure over the flights."""
+    v = np.array([r[key] for r in rows])
+    return {"median": float(np.median(v)), "p90": float(np.percentile(v, 90)), "max": float(v.max())}
 
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scans", type=int, default=2000)
     ap.add_argument("--world-seed", type=int, default=0)
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=int, default=0, help="the noise seed of a single flight")
+    ap.add_argument("--seeds", type=int, default=0, help="fly noise seeds 0..N-1 instead and report their distribution")
+    ap.add_argument("--jobs", type=int, default=2, help="processes for --seeds")
     ap.add_argument("--json", help="also write the result to this file")
     args = ap.parse_args()
-    result = slam_flight(args.scans, args.world_seed, args.seed)
+    if args.seeds <= 0:
+        result = slam_flight(args.scans, args.world_seed, args.seed)
+    else:
+        fly = partial(slam_flight, args.scans, args.world_seed)
+        with ProcessPoolExecutor(max(1, args.jobs)) as pool:
+            rows = list(pool.map(fly, range(args.seeds)))
+        for r in rows:
+            print(f"seed {r['seed']:3d}: position RMS {100 * r['position_rms_m']:5.2f} cm (max {100 * r['position_max_m']:5.1f}), "
+                  f"heading RMS {r['heading_rms_deg']:.3f} deg, first/last 200 {100 * r['first_200_position_rms_m']:.2f}"
+                  f"/{100 * r['last_200_position_rms_m']:.2f} cm, {r['matched']}/{r['scans']} matched", flush=True)
+        keys = ("position_rms_m", "position_max_m", "heading_rms_deg", "first_200_position_rms_m",
+                "last_200_position_rms_m", "update_ms_median")
+        result = {"world_seed": args.world_seed, "scans": args.scans, "seeds": args.seeds,
+                  "spread": {k: spread(rows, k) for k in keys},
+                  "last_200_not_above_first_200": int(sum(r["last_200_position_rms_m"] <= r["first_200_position_rms_m"] for r in rows)),
+                  "flights": rows}
     text = json.dumps(result, indent=2)
-    print(text)
+    print(text if args.seeds <= 0 else json.dumps({k: v for k, v in result.items() if k != "flights"}, indent=2))
     if args.json:
         with open(args.json, "w") as f:
             f.write(text + "\n")

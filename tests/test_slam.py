@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from rotornav import LaserRangeFinder, LaserScan, OccupancyGrid, Pose2, wrap_angle
-from rotornav.bench import slam_flight
+from rotornav.bench import lap_poses, slam_flight
 from rotornav.config import MatcherSettings, SlamSettings
 from rotornav.slam.matcher import ScanMatcher
 from rotornav.slam.slam import Slam
@@ -149,6 +149,69 @@ def test_simulated_flight_is_accurate_and_does_not_drift():
     assert r["matched"] == 600
     assert r["position_rms_m"] < 0.025 and r["heading_rms_deg"] < 0.15
     assert r["first_200_position_rms_m"] < 0.01 and r["last_200_position_rms_m"] < 0.04
+
+
+def _office_lap(slam: Slam, scans: int, seed: int | None) -> list:
+    """Flies ``slam`` along the first ``scans`` poses of office-0's lap (2.5 cm apart), as the
+    simulated flight does: noisy scans (none with seed None) and guesses up to 0.2 m and 5 deg
+    off (the truth with seed None). Returns the true poses."""
+    world = generate("office", 0)
+    poses = lap_poses(world, 0.025)[:scans]
+    rng = np.random.default_rng(seed)
+    noise = rng if seed is not None else None
+    slam.update(LASER.scan(world, poses[0], noise), poses[0])
+    for p in poses[1:]:
+        guess = p
+        if seed is not None:
+            r, a = 0.2 * math.sqrt(rng.random()), rng.uniform(-math.pi, math.pi)
+            guess = Pose2(p.x + r * math.cos(a), p.y + r * math.sin(a), p.psi + math.radians(rng.uniform(-5, 5)))
+        slam.update(LASER.scan(world, p, noise), guess)
+    return poses
+
+
+def test_anchoring_holds_the_map_heading_to_the_start_pose():
+    """The heading the map was built with, as the mean heading error of scans 161 to 180 of the
+    office lap (after the last re-anchoring at 160), over noise seeds 0..5, against the truth."""
+    def heading_bias(anchor_scans: int) -> float:
+        biases = []
+        for seed in range(6):
+            slam = Slam(SlamSettings(anchor_scans=anchor_scans))
+            poses = _office_lap(slam, 181, seed)
+            assert len(slam.anchor_corrections) == (5 if anchor_scans else 0)  # at 10, 20, 40, 80, 160
+            biases.append(np.mean([math.degrees(p.between(e.pose).psi) for p, e in zip(poses[161:], slam.estimates[161:])]))
+        return float(np.sqrt(np.mean(np.square(biases))))
+    # Measured: 0.077 deg RMS with anchoring, 0.203 without (one seed's first matches leave
+    # the map 0.43 deg off). The bounds leave room for the noise of six draws.
+    with_anchor, without = heading_bias(160), heading_bias(0)
+    assert with_anchor < 0.12 and with_anchor < 0.6 * without
+
+
+def test_anchoring_leaves_a_map_in_the_right_frame_where_it_is():
+    # Noiseless scans at the true poses: every re-anchoring moves the map by no more than the
+    # matcher's precision on a 10 mm grid, 1 cm and 0.05 deg (measured 4.5 mm, 0.016 deg).
+    slam = Slam()
+    _office_lap(slam, 41, None)
+    assert len(slam.anchor_corrections) == 3  # at 10, 20 and 40 scans
+    for move in slam.anchor_corrections:
+        assert math.hypot(move.x, move.y) < 0.01 and abs(math.degrees(move.psi)) < 0.05
+
+
+def test_scans_at_rest_at_the_start_end_anchoring():
+    world = generate("office", 0)
+    start = world.start
+    slam = Slam()
+    slam.update(LASER.scan(world, start), start)
+    hits = slam.grid.counts()[0].sum()
+    slam.add_seed_scan(LASER.scan(world, start))
+    assert slam.grid.counts()[0].sum() > hits  # it entered the map at the start pose
+    for k in range(1, 12):
+        p = Pose2(start.x, start.y + 0.025 * k, start.psi)
+        slam.update(LASER.scan(world, p), p)
+    assert slam.anchor_corrections == []  # the scans at rest hold the heading: no re-anchoring
+    with pytest.raises(ValueError, match="no other scan since"):
+        slam.add_seed_scan(LASER.scan(world, start))
+    with pytest.raises(ValueError, match="seeding scan first"):
+        Slam().add_seed_scan(LASER.scan(world, start))
 
 
 def test_matcher_settings_are_validated():

@@ -154,7 +154,7 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
     t0 = time.perf_counter()
     slam.update(sim.scan(), start)  # (IV) at t = 0: the known start seeds the map ...
     for _ in range(m.preflight_scans):  # ... with the scans taken at rest before take-off
-        slam.grid.integrate(sim.scan(), start)
+        slam.add_seed_scan(sim.scan())
     timers["slam"] += time.perf_counter() - t0
     slam_t, slam_est, slam_true, slam_ok = [0.0], [(start.x, start.y, start.psi)], [(start.x, start.y, start.psi)], [True]
 

@@ -59,6 +59,10 @@ LOG_PRESET = {
         # 55 %, 14.5 cm without; with 1, 2, 3 unmatched in a row 98.5, 97.8, 96.4 %, 2.6 cm
         # (before the joined returns).
         "restart_after": 1,
+        # No re-anchoring at the first pose: it is GMapping's, not a known truth, and scans a
+        # metre apart leave the seed little overlap with the map grown since. With it: mit-csail
+        # ATE 0.12 -> 0.22 m, intel 6.1 -> 9.5 m, aces 24.7 -> 27.1 m.
+        "anchor_scans": 0,
     },
 }
 
