@@ -94,7 +94,10 @@ def test_sigint_keeps_finished_results(tmp_path):
     out = tmp_path / "c"
     cmd = [sys.executable, "-m", "rotornav.cli", "campaign", "--out", str(out), "--worlds", "dead-end",
            "--world-seeds", "0..9", "--seeds", "0..3", "--set", "mission.max_time_s=10", "--workers", "2"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # The child gets SIGINT's default action: a shell's background job (and so a CI runner that
+    # starts one) inherits SIGINT ignored, and Python then never raises KeyboardInterrupt.
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     results = out / "results.jsonl"
     deadline = time.time() + 60
     while time.time() < deadline and (not results.exists() or len(read_results(results)) < 2):
