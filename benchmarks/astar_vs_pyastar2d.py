@@ -90,7 +90,7 @@ MAPS = ["mazes/maze512-1-0", "mazes/maze512-8-0", "mazes/maze512-32-0", "random/
 def main() -> None:
     import pyastar2d
 
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--queries", type=int, default=200, help="queries per map (seeded sample)")
     ap.add_argument("--json", help="also write the result to this file")
     args = ap.parse_args()

@@ -20,7 +20,7 @@ from rotornav.world import generate
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seeds", type=int, default=20)
     ap.add_argument("--kinds", default=",".join(WORLD_KINDS))
     ap.add_argument("--json", help="also write the summary to this file")

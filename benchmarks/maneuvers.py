@@ -21,7 +21,7 @@ from rotornav.maneuvers import MANEUVERS, fly, metrics, trajectory
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--json", help="also write every run's metrics to this file")
     args = ap.parse_args()

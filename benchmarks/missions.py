@@ -1,7 +1,10 @@
 """The mission figures of issue 6: full missions (SLAM, planner, inverse simulation, the
 disturbed helicopter) on the default world and on generated worlds of every kind.
 
-    python benchmarks/missions.py [--seeds 10] [--kinds office,maze,...] [--json FILE]
+    python benchmarks/missions.py [--seeds 10] [--kinds office,maze,...] [--noise-seed 0] [--json FILE]
+
+The world seeds are 0..seeds-1; --noise-seed is every flight's own seed (wind, command and
+laser noise): the figures move with it, so compare changes over several.
 
 Prints one line per world and a summary: outcomes, SLAM errors, flown / optimal length
 (median and quantiles), real-time factor and the modules' time shares.
@@ -20,9 +23,10 @@ from rotornav.world import generate
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--kinds", default=",".join(WORLD_KINDS))
+    ap.add_argument("--noise-seed", type=int, default=0, help="the flights' seed (wind, command and laser noise)")
     ap.add_argument("--json", help="also write every mission's summary to this file")
     args = ap.parse_args()
     settings = Settings()
@@ -32,7 +36,7 @@ def main() -> None:
     print(f"{'world':14s} {'outcome':11s} {'time s':>7s} {'ratio':>6s} {'pos RMS cm':>10s} {'pos max cm':>10s} "
           f"{'head RMS':>8s} {'1st/4th q cm':>12s} {'replans':>7s} {'hovers':>6s} {'RTF':>6s}")
     for label, world in worlds:
-        r = fly_mission(world, world.start, world.goal, settings, seed=0).summary()
+        r = fly_mission(world, world.start, world.goal, settings, seed=args.noise_seed).summary()
         r["label"] = label
         rows.append(r)
         print(f"{label:14s} {r['outcome']:11s} {r['flight_time_s']:7.1f} {r['length_ratio']:6.3f} "

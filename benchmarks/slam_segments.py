@@ -57,7 +57,7 @@ def segments(name: str, settings: Settings, length: int, every: int) -> dict:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--length", type=int, default=60, help="scans per segment")
     ap.add_argument("--every", type=int, default=30, help="a segment starts every this many scans")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a settings override (repeatable)")
