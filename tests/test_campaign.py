@@ -94,10 +94,11 @@ def test_sigint_keeps_finished_results(tmp_path):
     out = tmp_path / "c"
     cmd = [sys.executable, "-m", "rotornav.cli", "campaign", "--out", str(out), "--worlds", "dead-end",
            "--world-seeds", "0..9", "--seeds", "0..3", "--set", "mission.max_time_s=10", "--workers", "2"]
-    # The child gets SIGINT's default action: a shell's background job (and so a CI runner that
-    # starts one) inherits SIGINT ignored, and Python then never raises KeyboardInterrupt.
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    # The child raises KeyboardInterrupt on SIGINT even where it inherits SIGINT ignored, as a
+    # shell's background job (and so a CI runner that starts one) does.
+    interruptible = [sys.executable, "-c", "import runpy, signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+                     "sys.argv[0] = 'rotornav'; runpy.run_module('rotornav.cli', run_name='__main__')", *cmd[3:]]
+    proc = subprocess.Popen(interruptible, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     results = out / "results.jsonl"
     deadline = time.time() + 60
     while time.time() < deadline and (not results.exists() or len(read_results(results)) < 2):

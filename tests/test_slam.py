@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from rotornav import LaserRangeFinder, LaserScan, OccupancyGrid, Pose2, wrap_angle
-from rotornav.bench import lap_poses, slam_flight
+from rotornav.bench import lap_guess, lap_poses, slam_flight
 from rotornav.config import MatcherSettings, SlamSettings
 from rotornav.slam.matcher import ScanMatcher
 from rotornav.slam.slam import Slam
@@ -161,10 +161,7 @@ def _office_lap(slam: Slam, scans: int, seed: int | None) -> list:
     noise = rng if seed is not None else None
     slam.update(LASER.scan(world, poses[0], noise), poses[0])
     for p in poses[1:]:
-        guess = p
-        if seed is not None:
-            r, a = 0.2 * math.sqrt(rng.random()), rng.uniform(-math.pi, math.pi)
-            guess = Pose2(p.x + r * math.cos(a), p.y + r * math.sin(a), p.psi + math.radians(rng.uniform(-5, 5)))
+        guess = lap_guess(p, rng) if seed is not None else p
         slam.update(LASER.scan(world, p, noise), guess)
     return poses
 

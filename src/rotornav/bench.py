@@ -186,6 +186,13 @@ def format_table(result: dict) -> str:
     return "\n".join(lines)
 
 
+def lap_guess(truth: Pose2, rng: np.random.Generator) -> Pose2:
+    """The simulated flight's guess: ``truth`` moved up to 0.2 m (uniform over the disc) and
+    turned up to 5 deg (uniform)."""
+    r, a = 0.2 * math.sqrt(rng.random()), rng.uniform(-math.pi, math.pi)
+    return Pose2(truth.x + r * math.cos(a), truth.y + r * math.sin(a), truth.psi + math.radians(rng.uniform(-5, 5)))
+
+
 def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0) -> dict:
     """A scripted flight through a generated office, scans 2.5 cm apart along a
     there-and-back route, Hokuyo defaults with 1.5 % range noise, each guess off the truth
@@ -198,8 +205,7 @@ def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0) -> dict:
     pos, head = [], []
     t0 = time.perf_counter()
     for p in poses[1:]:
-        r, a = 0.2 * math.sqrt(rng.random()), rng.uniform(-math.pi, math.pi)
-        guess = Pose2(p.x + r * math.cos(a), p.y + r * math.sin(a), p.psi + math.radians(rng.uniform(-5, 5)))
+        guess = lap_guess(p, rng)
         e = slam.update(laser.scan(world, p, rng), guess)
         d = p.between(e.pose)
         pos.append(math.hypot(d.x, d.y))
@@ -220,4 +226,4 @@ def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0) -> dict:
     }
 
 
-__all__ = ["format_table", "lap_poses", "machine", "run", "slam_flight"]
+__all__ = ["format_table", "lap_guess", "lap_poses", "machine", "run", "slam_flight"]

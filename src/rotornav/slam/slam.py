@@ -117,7 +117,6 @@ class Slam:
         predicts it, such as the mission's onboard model), the guess is a prior of the match
         (ScanMatcher.match): where the scan cannot tell positions apart, the guess decides."""
         t0 = time.perf_counter()
-        s = self.settings
         match = None
         if self.grid.empty:
             # The known start pose seeds the map.
