@@ -164,7 +164,7 @@ class Slam:
         0.012 deg off (median over 102 missions), and one seed matched again against a young
         map is noisier than that (over the 102 missions, anchoring with five of the twenty took
         the RMS error to 1.12 +- 0.06 times its value)."""
-        if self.grid.empty or len(self.estimates) != 1 or self._last_key is None:
+        if self.grid.empty or len(self.estimates) != 1:
             raise ValueError("add_seed_scan needs the seeding scan first and no other scan since")
         self.grid.integrate(self._as_mapped(scan), self.estimates[0].pose)
         self._seed_pose, self._seed_scan, self._since_seed = None, None, None
