@@ -359,17 +359,20 @@ MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, const Bea
   MatchResult out;
   TrustRegion region{x, y, psi, gx, gy, s};
   if (bounded) region.r_xy_m = s.refine_radius_xy_m, region.r_psi_rad = s.refine_radius_psi_rad;
-  std::vector<double> virt(n);
+  std::vector<double> virt;
+  virt.reserve(n);
   double step[3] = {s.step_xy_m, s.step_xy_m, s.step_psi_rad};
   for (int pass = 0; pass <= s.recasts; ++pass) {
-    // Step 3: the virtual scan at the current estimate, at the real scan's bearings.
+    const std::size_t stride = pass == s.recasts ? 1 : static_cast<std::size_t>(std::max(1, s.first_stride >> pass));
+    // Step 3: the virtual scan at the current estimate, at every stride-th of the real
+    // scan's bearings: a pass over every stride-th point needs no finer one.
     const double c = std::cos(psi), sn = std::sin(psi);
-    for (std::size_t i = 0; i < n; ++i)
-      virt[i] = grid.cast_one(x, y, c * beams.cos[i] - sn * beams.sin[i], sn * beams.cos[i] + c * beams.sin[i],
-                              s.max_range_m, s.threshold, s.virtual_window_m, s.virtual_window_rel, s.virtual_recentre);
+    virt.clear();
+    for (std::size_t i = 0; i < n; i += stride)
+      virt.push_back(grid.cast_one(x, y, c * beams.cos[i] - sn * beams.sin[i], sn * beams.cos[i] + c * beams.sin[i],
+                                   s.max_range_m, s.threshold, s.virtual_window_m, s.virtual_window_rel, s.virtual_recentre));
     // Steps 5 to 10: search the shift.
-    const std::size_t stride = static_cast<std::size_t>(std::max(1, s.first_stride >> pass));
-    const ShiftObjective f(pts, virt, angle_min, increment, s, pass == s.recasts ? 1 : stride);
+    const ShiftObjective f(pts, virt, angle_min, increment * static_cast<double>(stride), s, stride);
     region.set_pass(x, y, psi);
     const SearchResult r = pattern_search(f, step, s, region);
     // A pass that barely moved needs no re-cast (below).

@@ -27,7 +27,7 @@ struct MatchSettings {
   double gate = 3.0;              // errors beyond this many sigmas count as this (outliers, occlusions)
   double jump_m = 0.1;            // no interpolation across a virtual-scan jump larger than this
   int norm = 1;                   // 1: mean absolute error, 2: mean squared error
-  int first_stride = 2;           // the first pass uses every k-th beam, each re-cast halves k
+  int first_stride = 2;           // the first pass uses (and casts) every k-th beam, each re-cast halves k
   int min_points = 20;            // fewer common points: no match
   // Virtual scans.
   std::uint16_t threshold = 1;    // hits that make a cell an obstacle

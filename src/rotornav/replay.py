@@ -52,7 +52,6 @@ LOG_PRESET = {
             "coarse_refresh_hits": 1,
             "refine_radius_xy_m": 0.1,
             "refine_radius_psi_deg": 1.5,
-            "coarse_skip_error": 0.0,  # key-framed scans: the guess is never good enough to skip it
         },
         # A scan that does not match starts a new map: from a lost pose every later match
         # against the old map went wrong too. Measured (matched scans, median RPE): intel
