@@ -450,10 +450,16 @@ def test_replay_starts_a_new_map_when_the_pose_is_lost():
 
 
 def test_a_search_that_slides_along_a_corridor_is_checked_by_the_coarse_start():
-    """Office seed 1, 600 scans: at scan 591 the search from the guess (0.2 m off at most)
-    slid 1.2 m along a corridor with a low mean error, since that error averages over the
-    points both scans cover. coarse_if_moved_m (0.3 m) sends such a result through the
-    coarse start: the largest error over the flight is then under 10 cm (measured 5.6 cm;
-    1.25 m without the check)."""
-    r = slam_flight(600, world_seed=1)
-    assert r["matched"] == 600 and r["position_max_m"] < 0.1
+    """Office seed 1, 800 scans, with the coarse start only after a search from the guess
+    (0.2 m off at most) that ends above coarse_skip_error: near scan 775 that search slides
+    along a corridor with a low mean error, since that error averages over the points both
+    scans cover (measured: 96 cm off). coarse_if_moved_m (0.3 m) sends such a result
+    through the coarse start, and the largest error stays under 10 cm (measured 5.6 cm), as
+    it does with the coarse start on every match, the default (measured 6.1 cm)."""
+    def largest_error(**matcher):
+        r = slam_flight(800, world_seed=1, settings=SlamSettings(matcher=MatcherSettings(**matcher)))
+        assert r["matched"] == 800
+        return r["position_max_m"]
+    assert largest_error(coarse_skip_error=0.9, coarse_if_moved_m=0) > 0.3
+    assert largest_error(coarse_skip_error=0.9) < 0.1
+    assert largest_error() < 0.1

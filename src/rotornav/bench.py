@@ -15,7 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rotornav.config import PlannerSettings, Settings
+from rotornav.config import PlannerSettings, Settings, SlamSettings
 from rotornav.control.inverse_simulation import InverseSimulation
 from rotornav.geometry import Pose2
 from rotornav.planning.astar import NoPathError, astar
@@ -193,14 +193,15 @@ def lap_guess(truth: Pose2, rng: np.random.Generator) -> Pose2:
     return Pose2(truth.x + r * math.cos(a), truth.y + r * math.sin(a), truth.psi + math.radians(rng.uniform(-5, 5)))
 
 
-def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0) -> dict:
+def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0, settings: SlamSettings | None = None) -> dict:
     """A scripted flight through a generated office, scans 2.5 cm apart along a
     there-and-back route, Hokuyo defaults with 1.5 % range noise, each guess off the truth
-    by up to 0.2 m and 5 deg; the SLAM errors against the simulator's truth."""
+    by up to 0.2 m and 5 deg; the SLAM errors against the simulator's truth. ``settings``:
+    the SLAM's (default: SlamSettings())."""
     world = generate("office", world_seed)
     poses = lap_poses(world, 0.025)
     poses = (poses * (scans // len(poses) + 1))[:scans]  # laps again when one lap is short
-    laser, rng, slam = LaserRangeFinder(), np.random.default_rng(seed), Slam()
+    laser, rng, slam = LaserRangeFinder(), np.random.default_rng(seed), Slam(settings)
     slam.update(laser.scan(world, poses[0], rng), poses[0])  # the known start seeds the map
     pos, head = [], []
     t0 = time.perf_counter()
