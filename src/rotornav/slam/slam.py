@@ -149,7 +149,7 @@ class Slam:
         self.submaps.append(self.grid)
         self.grid = OccupancyGrid(self.grid.settings)
         self.matcher = ScanMatcher(self.settings.matcher)  # its likelihood field belongs to the old map
-        self._seed_pose, self._seed_scan, self._since_seed = None, None, None  # a guessed seed is nothing to anchor to
+        self._end_anchoring()  # a guessed seed is nothing to anchor to
         updated = self.grid.integrate(scan, pose) > 0
         self._last_key = pose if updated else None
         vg, vb, yaw_rate = self._velocities(pose, scan.stamp)
@@ -167,7 +167,7 @@ class Slam:
         if self.grid.empty or len(self.estimates) != 1:
             raise ValueError("add_seed_scan needs the seeding scan first and no other scan since")
         self.grid.integrate(self._as_mapped(scan), self.estimates[0].pose)
-        self._seed_pose, self._seed_scan, self._since_seed = None, None, None
+        self._end_anchoring()
 
     def _as_mapped(self, scan: LaserScan) -> LaserScan:
         """The scan as it enters the map: its beams cut at map_range_max_m when that is set."""
@@ -197,9 +197,13 @@ class Slam:
         if len(self._since_seed) == self._next_anchor:
             self._reanchor()
             if self._next_anchor >= n:
-                self._seed_pose, self._seed_scan, self._since_seed = None, None, None  # the map is grown: anchoring is over
+                self._end_anchoring()  # the map is grown
             else:
                 self._next_anchor = min(2 * self._next_anchor, n)
+
+    def _end_anchoring(self) -> None:
+        """No more re-anchoring: what it kept is let go."""
+        self._seed_pose, self._seed_scan, self._since_seed = None, None, None
 
     def _reanchor(self) -> None:
         """Matches the seed against the map of the scans added since it and moves the map (and
