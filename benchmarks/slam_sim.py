@@ -7,7 +7,7 @@ draw (the map's heading is set by the first matches against a map of one scan), 
 ``--seeds N`` flies noise seeds 0..N-1 and adds the distribution over them.
 
     python benchmarks/slam_sim.py [--scans 2000] [--world-seed 0] [--seed 0] [--seeds N]
-                                  [--jobs 2] [--json FILE]
+                                  [--preflight N] [--jobs 2] [--json FILE]
 """
 
 from __future__ import annotations
@@ -34,13 +34,14 @@ if __name__ == "__main__":
     ap.add_argument("--world-seed", type=int, default=0)
     ap.add_argument("--seed", type=int, default=0, help="the noise seed of a single flight")
     ap.add_argument("--seeds", type=int, default=0, help="fly noise seeds 0..N-1 instead and report their distribution")
+    ap.add_argument("--preflight", type=int, default=0, help="scans taken at rest at the start pose before the flight, as the mission takes them (0: the first scan alone seeds the map)")
     ap.add_argument("--jobs", type=int, default=2, help="processes for --seeds")
     ap.add_argument("--json", help="also write the result to this file")
     args = ap.parse_args()
     if args.seeds <= 0:
-        result = slam_flight(args.scans, args.world_seed, args.seed)
+        result = slam_flight(args.scans, args.world_seed, args.seed, preflight_scans=args.preflight)
     else:
-        fly = partial(slam_flight, args.scans, args.world_seed)
+        fly = partial(slam_flight, args.scans, args.world_seed, preflight_scans=args.preflight)
         with ProcessPoolExecutor(max(1, args.jobs)) as pool:
             rows = list(pool.map(fly, range(args.seeds)))
         for r in rows:
@@ -49,7 +50,7 @@ if __name__ == "__main__":
                   f"/{100 * r['last_200_position_rms_m']:.2f} cm, {r['matched']}/{r['scans']} matched", flush=True)
         keys = ("position_rms_m", "position_max_m", "heading_rms_deg", "first_200_position_rms_m",
                 "last_200_position_rms_m", "update_ms_median")
-        result = {"world_seed": args.world_seed, "scans": args.scans, "seeds": args.seeds,
+        result = {"world_seed": args.world_seed, "scans": args.scans, "seeds": args.seeds, "preflight_scans": args.preflight,
                   "spread": {k: spread(rows, k) for k in keys},
                   "last_200_not_above_first_200": int(sum(r["last_200_position_rms_m"] <= r["first_200_position_rms_m"] for r in rows)),
                   "flights": rows}

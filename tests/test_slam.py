@@ -151,36 +151,48 @@ def test_simulated_flight_is_accurate_and_does_not_drift():
     assert r["first_200_position_rms_m"] < 0.01 and r["last_200_position_rms_m"] < 0.04
 
 
-def _office_lap(slam: Slam, scans: int, seed: int | None) -> list:
+def _office_lap(slam: Slam, scans: int, seed: int | None, preflight: int = 0) -> list:
     """Flies ``slam`` along the first ``scans`` poses of office-0's lap (2.5 cm apart), as the
     simulated flight does: noisy scans (none with seed None) and guesses up to 0.2 m and 5 deg
-    off (the truth with seed None). Returns the true poses."""
+    off (the truth with seed None), after ``preflight`` scans at rest at the start. Returns
+    the true poses."""
     world = generate("office", 0)
     poses = lap_poses(world, 0.025)[:scans]
     rng = np.random.default_rng(seed)
     noise = rng if seed is not None else None
     slam.update(LASER.scan(world, poses[0], noise), poses[0])
+    for _ in range(preflight):
+        slam.add_seed_scan(LASER.scan(world, poses[0], noise))
     for p in poses[1:]:
         guess = lap_guess(p, rng) if seed is not None else p
         slam.update(LASER.scan(world, p, noise), guess)
     return poses
 
 
-def test_anchoring_holds_the_map_heading_to_the_start_pose():
+def _map_heading_bias(anchor_scans: int, preflight: int = 0) -> float:
     """The heading the map was built with, as the mean heading error of scans 161 to 180 of the
-    office lap (after the last re-anchoring at 160), over noise seeds 0..5, against the truth."""
-    def heading_bias(anchor_scans: int) -> float:
-        biases = []
-        for seed in range(6):
-            slam = Slam(SlamSettings(anchor_scans=anchor_scans))
-            poses = _office_lap(slam, 181, seed)
-            assert len(slam.anchor_corrections) == (5 if anchor_scans else 0)  # at 10, 20, 40, 80, 160
-            biases.append(np.mean([math.degrees(p.between(e.pose).psi) for p, e in zip(poses[161:], slam.estimates[161:])]))
-        return float(np.sqrt(np.mean(np.square(biases))))
+    office lap (after the re-anchoring at 160), RMS over noise seeds 0..5, against the truth, deg."""
+    biases = []
+    for seed in range(6):
+        slam = Slam(SlamSettings(anchor_scans=anchor_scans))
+        poses = _office_lap(slam, 181, seed, preflight)
+        assert len(slam.anchor_corrections) == (5 if anchor_scans else 0)  # at 10, 20, 40, 80, 160
+        biases.append(np.mean([math.degrees(p.between(e.pose).psi) for p, e in zip(poses[161:], slam.estimates[161:])]))
+    return float(np.sqrt(np.mean(np.square(biases))))
+
+
+def test_anchoring_holds_the_map_heading_to_the_start_pose():
     # Measured: 0.077 deg RMS with anchoring, 0.203 without (one seed's first matches leave
     # the map 0.43 deg off). The bounds leave room for the noise of six draws.
-    with_anchor, without = heading_bias(160), heading_bias(0)
+    with_anchor, without = _map_heading_bias(160), _map_heading_bias(0)
     assert with_anchor < 0.12 and with_anchor < 0.6 * without
+
+
+def test_scans_at_rest_make_the_anchoring_hold_the_heading_better():
+    # With 20 scans at rest at the start, re-anchoring matches all 21 seeds and moves the map
+    # by their mean: measured 0.030 deg RMS against 0.077 for the first scan alone (the noise
+    # of one seed's match, 0.07 deg, averages down). The bound leaves room for six draws.
+    assert _map_heading_bias(160, preflight=20) < 0.05
 
 
 def test_anchoring_leaves_a_map_in_the_right_frame_where_it_is():
@@ -193,18 +205,27 @@ def test_anchoring_leaves_a_map_in_the_right_frame_where_it_is():
         assert math.hypot(move.x, move.y) < 0.01 and abs(math.degrees(move.psi)) < 0.05
 
 
-def test_scans_at_rest_at_the_start_end_anchoring():
+def test_scans_at_rest_at_the_start_join_the_anchoring():
     world = generate("office", 0)
     start = world.start
     slam = Slam()
-    slam.update(LASER.scan(world, start), start)
+    seeds = [LASER.scan(world, start) for _ in range(2)]
+    slam.update(seeds[0], start)
     hits = slam.grid.counts()[0].sum()
-    slam.add_seed_scan(LASER.scan(world, start))
+    slam.add_seed_scan(seeds[1])
     assert slam.grid.counts()[0].sum() > hits  # it entered the map at the start pose
-    for k in range(1, 12):
+    scans = []
+    for k in range(1, 11):
         p = Pose2(start.x, start.y + 0.025 * k, start.psi)
-        slam.update(LASER.scan(world, p), p)
-    assert slam.anchor_corrections == []  # the scans at rest hold the heading: no re-anchoring
+        scans.append(LASER.scan(world, p))
+        slam.update(scans[-1], p)
+    # Noiseless scans at the true poses: one re-anchoring, at 10 scans, moved the map by no
+    # more than the matcher's precision (see above), and the map it rebuilt holds every hit
+    # of both seeds and of the ten scans (one per valid beam: no joined points by default).
+    assert len(slam.anchor_corrections) == 1
+    move = slam.anchor_corrections[0]
+    assert math.hypot(move.x, move.y) < 0.01 and abs(math.degrees(move.psi)) < 0.05
+    assert slam.grid._grid.hits_added == sum(int(s.valid.sum()) for s in seeds + scans)
     with pytest.raises(ValueError, match="no other scan since"):
         slam.add_seed_scan(LASER.scan(world, start))
     with pytest.raises(ValueError, match="seeding scan first"):

@@ -193,16 +193,20 @@ def lap_guess(truth: Pose2, rng: np.random.Generator) -> Pose2:
     return Pose2(truth.x + r * math.cos(a), truth.y + r * math.sin(a), truth.psi + math.radians(rng.uniform(-5, 5)))
 
 
-def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0, settings: SlamSettings | None = None) -> dict:
+def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0, settings: SlamSettings | None = None,
+                preflight_scans: int = 0) -> dict:
     """A scripted flight through a generated office, scans 2.5 cm apart along a
     there-and-back route, Hokuyo defaults with 1.5 % range noise, each guess off the truth
     by up to 0.2 m and 5 deg; the SLAM errors against the simulator's truth. ``settings``:
-    the SLAM's (default: SlamSettings())."""
+    the SLAM's (default: SlamSettings()); ``preflight_scans``: scans taken at rest at the
+    start pose after the first (Slam.add_seed_scan), as the mission takes them."""
     world = generate("office", world_seed)
     poses = lap_poses(world, 0.025)
     poses = (poses * (scans // len(poses) + 1))[:scans]  # laps again when one lap is short
     laser, rng, slam = LaserRangeFinder(), np.random.default_rng(seed), Slam(settings)
-    slam.update(laser.scan(world, poses[0], rng), poses[0])  # the known start seeds the map
+    slam.update(laser.scan(world, poses[0], rng), poses[0])  # the known start seeds the map ...
+    for _ in range(preflight_scans):  # ... with the scans at rest before take-off
+        slam.add_seed_scan(laser.scan(world, poses[0], rng))
     pos, head = [], []
     t0 = time.perf_counter()
     for p in poses[1:]:
@@ -216,7 +220,7 @@ def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0, settings:
     rms = lambda v: float(np.sqrt(np.mean(v**2)))  # noqa: E731
     times = np.array([e.time_s for e in slam.estimates[1:]]) * 1e3
     return {
-        "world": world.name, "scans": scans, "seed": seed,
+        "world": world.name, "scans": scans, "seed": seed, "preflight_scans": preflight_scans,
         "matched": int(sum(e.matched for e in slam.estimates)),
         "position_rms_m": rms(pos), "position_max_m": float(pos.max()),
         "heading_rms_deg": rms(head), "heading_max_deg": float(head.max()),

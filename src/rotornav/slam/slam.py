@@ -42,11 +42,12 @@ class Slam:
     added, which keeps a stable map between key scans.
 
     The start pose is the only absolute knowledge. While the map is young (``anchor_scans``),
-    the seeding scan is matched again, now and then, against the map of the scans added since,
-    and the map is moved so that the seed sits at the start pose again (``anchor_corrections``
-    lists each move): the first matches, made against a map of one scan, would otherwise set
-    the heading of everything mapped after them. Scans added at rest at the start pose
-    (``add_seed_scan``) hold that heading better, and end the anchoring.
+    the seeding scans (the first, and those added at rest at the start pose by
+    ``add_seed_scan``) are matched again, now and then, against the map of the scans added
+    since, and the map is moved so that their mean match sits at the start pose again
+    (``anchor_corrections`` lists each move): the first matches, made against a young map,
+    would otherwise set the heading of everything mapped after them, and each match drawn
+    into new ground bends the map a little more.
     """
 
     def __init__(self, settings: SlamSettings | None = None, grid: GridSettings | None = None) -> None:
@@ -58,7 +59,7 @@ class Slam:
         self.anchor_corrections: list[Pose2] = []  # each move of the map by re-anchoring, oldest first
         self._last_key: Pose2 | None = None
         self._seed_pose: Pose2 | None = None  # the known start pose, while anchoring is on
-        self._seed_scan: tuple[LaserScan, LaserScan] | None = None  # the seed, as taken and as mapped
+        self._seed_scans: list[tuple[LaserScan, LaserScan]] | None = None  # the seeds, as taken and as mapped
         self._since_seed: list[tuple[LaserScan, Pose2]] | None = None  # scans mapped after them, as mapped
         self._next_anchor = 0  # re-anchor when _since_seed holds this many
 
@@ -133,7 +134,9 @@ class Slam:
             updated = self.grid.integrate(mapped, pose) > 0
             if updated:
                 self._last_key = pose
-                self._record_for_anchor(scan, mapped, pose, seeding=match is None)
+                move = self._record_for_anchor(scan, mapped, pose, seeding=match is None)
+                if move is not None:
+                    pose = move.compose(pose)  # the estimate in the re-anchored map's frame
         vg, vb, yaw_rate = self._velocities(pose, scan.stamp)
         estimate = Estimate(pose, scan.stamp, matched, updated, error, fraction, points, iterations,
                             time.perf_counter() - t0, vg, vb, yaw_rate, match)
@@ -160,14 +163,15 @@ class Slam:
 
     def add_seed_scan(self, scan: LaserScan) -> None:
         """Adds a scan taken at rest at the start pose to the map the first scan seeded; only
-        before any other scan. It ends the anchoring: twenty such scans leave the map's heading
-        0.012 deg off (median over 102 missions), and one seed matched again against a young
-        map is noisier than that (over the 102 missions, anchoring with five of the twenty took
-        the RMS error to 1.12 +- 0.06 times its value)."""
+        before any other scan. Re-anchoring then matches it too: the mean match of twenty
+        seeds is far less noisy than one (one seed matched against the map of 160 scans:
+        0.07 deg, one sigma)."""
         if self.grid.empty or len(self.estimates) != 1:
             raise ValueError("add_seed_scan needs the seeding scan first and no other scan since")
-        self.grid.integrate(self._as_mapped(scan), self.estimates[0].pose)
-        self._end_anchoring()
+        mapped = self._as_mapped(scan)
+        self.grid.integrate(mapped, self.estimates[0].pose)
+        if self._seed_scans is not None:
+            self._seed_scans.append((scan, mapped))
 
     def _as_mapped(self, scan: LaserScan) -> LaserScan:
         """The scan as it enters the map: its beams cut at map_range_max_m when that is set."""
@@ -183,48 +187,58 @@ class Slam:
         return (math.isfinite(match.error) and match.inlier_error <= s.max_error
                 and match.inlier_fraction >= s.min_inlier_fraction and match.inliers >= s.min_inliers)
 
-    def _record_for_anchor(self, scan: LaserScan, mapped: LaserScan, pose: Pose2, seeding: bool) -> None:
-        """Keeps what re-anchoring needs: the seed, then the scans mapped after it."""
+    def _record_for_anchor(self, scan: LaserScan, mapped: LaserScan, pose: Pose2, seeding: bool) -> Pose2 | None:
+        """Keeps what re-anchoring needs: the seed, then the scans mapped after it. Returns the
+        move of the map when this scan set off a re-anchoring that moved it."""
         n = self.settings.anchor_scans
         if seeding:
             if n > 0 and not self.submaps:
-                self._seed_pose, self._seed_scan, self._since_seed = pose, (scan, mapped), []
+                self._seed_pose, self._seed_scans, self._since_seed = pose, [(scan, mapped)], []
                 self._next_anchor = min(10, n)
-            return
+            return None
         if self._since_seed is None:
-            return
+            return None
         self._since_seed.append((mapped, pose))
+        move = None
         if len(self._since_seed) == self._next_anchor:
-            self._reanchor()
+            move = self._reanchor()
             if self._next_anchor >= n:
                 self._end_anchoring()  # the map is grown
             else:
                 self._next_anchor = min(2 * self._next_anchor, n)
+        return move
 
     def _end_anchoring(self) -> None:
         """No more re-anchoring: what it kept is let go."""
-        self._seed_pose, self._seed_scan, self._since_seed = None, None, None
+        self._seed_pose, self._seed_scans, self._since_seed = None, None, None
 
-    def _reanchor(self) -> None:
-        """Matches the seed against the map of the scans added since it and moves the map (and
-        those scans' poses) so that the seed sits at the start pose again; no move when the
-        seed does not match well."""
+    def _reanchor(self) -> Pose2 | None:
+        """Matches each seed against the map of the scans added since them and moves the map
+        (and those scans' poses) so that the seeds' mean match sits at the start pose again; no
+        move when no seed matches well."""
         since = OccupancyGrid(self.grid.settings)
         for mapped, pose in self._since_seed:
             since.integrate(mapped, pose)
-        seed, seed_mapped = self._seed_scan
-        m = ScanMatcher(self.settings.matcher).match(seed, self._seed_pose, since)
-        if not self._good(m):
-            return
-        move = self._seed_pose.compose(m.pose.inverse())  # old map frame -> the start pose's frame
+        matcher = ScanMatcher(self.settings.matcher)
+        found = [m.pose for m in (matcher.match(seed, self._seed_pose, since) for seed, _ in self._seed_scans)
+                 if self._good(m)]
+        if not found:
+            return None
+        # Their mean (the headings relative to the start's, so that none wraps).
+        d = [self._seed_pose.between(p) for p in found]
+        mean = self._seed_pose.compose(Pose2(sum(q.x for q in d) / len(d), sum(q.y for q in d) / len(d),
+                                             sum(q.psi for q in d) / len(d)))
+        move = self._seed_pose.compose(mean.inverse())  # old map frame -> the start pose's frame
         grid = OccupancyGrid(self.grid.settings)
-        grid.integrate(seed_mapped, self._seed_pose)
+        for _, seed_mapped in self._seed_scans:
+            grid.integrate(seed_mapped, self._seed_pose)
         self._since_seed = [(mapped, move.compose(pose)) for mapped, pose in self._since_seed]
         for mapped, pose in self._since_seed:
             grid.integrate(mapped, pose)
         self.grid = grid  # the matcher rebuilds its coarse field for a new grid
         self._last_key = move.compose(self._last_key) if self._last_key is not None else None
         self.anchor_corrections.append(move)
+        return move
 
     def whole_map(self) -> OccupancyGrid:
         """The map with every given-up submap merged in (each where its estimates put it: with
