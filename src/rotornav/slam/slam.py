@@ -129,6 +129,7 @@ class Slam:
             pose = match.pose if matched else guess  # a bad match says nothing better than the guess
             error, fraction, points, iterations = match.inlier_error, match.inlier_fraction, match.points, match.iterations
         updated = False
+        vg, vb, yaw_rate = self._velocities(pose, scan.stamp)  # in the frame of the last estimate
         if matched and self._is_key(pose):
             mapped = self._as_mapped(scan)
             updated = self.grid.integrate(mapped, pose) > 0
@@ -137,7 +138,6 @@ class Slam:
                 move = self._record_for_anchor(scan, mapped, pose, seeding=match is None)
                 if move is not None:
                     pose = move.compose(pose)  # the estimate in the re-anchored map's frame
-        vg, vb, yaw_rate = self._velocities(pose, scan.stamp)
         estimate = Estimate(pose, scan.stamp, matched, updated, error, fraction, points, iterations,
                             time.perf_counter() - t0, vg, vb, yaw_rate, match)
         self.estimates.append(estimate)
