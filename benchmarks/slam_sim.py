@@ -7,7 +7,7 @@ draw (the map's heading is set by the first matches against a map of one scan), 
 ``--seeds N`` flies noise seeds 0..N-1 and adds the distribution over them.
 
     python benchmarks/slam_sim.py [--scans 2000] [--world-seed 0] [--seed 0] [--seeds N]
-                                  [--preflight N] [--jobs 2] [--json FILE]
+                                  [--preflight N [--anchor-rest-scans]] [--jobs 2] [--json FILE]
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from functools import partial
 import numpy as np
 
 from rotornav.bench import slam_flight
+from rotornav.config import SlamSettings
 
 
 def spread(rows: list[dict], key: str) -> dict:
@@ -35,13 +36,15 @@ if __name__ == "__main__":
     ap.add_argument("--seed", type=int, default=0, help="the noise seed of a single flight")
     ap.add_argument("--seeds", type=int, default=0, help="fly noise seeds 0..N-1 instead and report their distribution")
     ap.add_argument("--preflight", type=int, default=0, help="scans taken at rest at the start pose before the flight, as the mission takes them (0: the first scan alone seeds the map)")
+    ap.add_argument("--anchor-rest-scans", action="store_true", help="the preflight scans join the re-anchoring (slam.anchor_rest_scans)")
     ap.add_argument("--jobs", type=int, default=2, help="processes for --seeds")
     ap.add_argument("--json", help="also write the result to this file")
     args = ap.parse_args()
+    settings = SlamSettings(anchor_rest_scans=args.anchor_rest_scans)
     if args.seeds <= 0:
-        result = slam_flight(args.scans, args.world_seed, args.seed, preflight_scans=args.preflight)
+        result = slam_flight(args.scans, args.world_seed, args.seed, settings, args.preflight)
     else:
-        fly = partial(slam_flight, args.scans, args.world_seed, preflight_scans=args.preflight)
+        fly = partial(slam_flight, args.scans, args.world_seed, settings=settings, preflight_scans=args.preflight)
         with ProcessPoolExecutor(max(1, args.jobs)) as pool:
             rows = list(pool.map(fly, range(args.seeds)))
         for r in rows:
@@ -50,7 +53,7 @@ if __name__ == "__main__":
                   f"/{100 * r['last_200_position_rms_m']:.2f} cm, {r['matched']}/{r['scans']} matched", flush=True)
         keys = ("position_rms_m", "position_max_m", "heading_rms_deg", "first_200_position_rms_m",
                 "last_200_position_rms_m", "update_ms_median")
-        result = {"world_seed": args.world_seed, "scans": args.scans, "seeds": args.seeds, "preflight_scans": args.preflight,
+        result = {"world_seed": args.world_seed, "scans": args.scans, "seeds": args.seeds, "preflight_scans": args.preflight, "anchor_rest_scans": args.anchor_rest_scans,
                   "spread": {k: spread(rows, k) for k in keys},
                   "last_200_not_above_first_200": int(sum(r["last_200_position_rms_m"] <= r["first_200_position_rms_m"] for r in rows)),
                   "flights": rows}

@@ -171,10 +171,11 @@ def _office_lap(slam: Slam, scans: int, seed: int | None, preflight: int = 0) ->
 
 def _map_heading_bias(anchor_scans: int, preflight: int = 0) -> float:
     """The heading the map was built with, as the mean heading error of scans 161 to 180 of the
-    office lap (after the re-anchoring at 160), RMS over noise seeds 0..5, against the truth, deg."""
+    office lap (after the re-anchoring at 160), RMS over noise seeds 0..5, against the truth,
+    deg; the ``preflight`` scans at rest join the anchoring."""
     biases = []
     for seed in range(6):
-        slam = Slam(SlamSettings(anchor_scans=anchor_scans))
+        slam = Slam(SlamSettings(anchor_scans=anchor_scans, anchor_rest_scans=preflight > 0))
         poses = _office_lap(slam, 181, seed, preflight)
         assert len(slam.anchor_corrections) == (5 if anchor_scans else 0)  # at 10, 20, 40, 80, 160
         biases.append(np.mean([math.degrees(p.between(e.pose).psi) for p, e in zip(poses[161:], slam.estimates[161:])]))
@@ -205,10 +206,22 @@ def test_anchoring_leaves_a_map_in_the_right_frame_where_it_is():
         assert math.hypot(move.x, move.y) < 0.01 and abs(math.degrees(move.psi)) < 0.05
 
 
-def test_scans_at_rest_at_the_start_join_the_anchoring():
+def test_scans_at_rest_at_the_start_end_anchoring_by_default():
     world = generate("office", 0)
     start = world.start
     slam = Slam()
+    slam.update(LASER.scan(world, start), start)
+    slam.add_seed_scan(LASER.scan(world, start))
+    for k in range(1, 12):
+        p = Pose2(start.x, start.y + 0.025 * k, start.psi)
+        slam.update(LASER.scan(world, p), p)
+    assert slam.anchor_corrections == []  # the scans at rest hold the heading: no re-anchoring
+
+
+def test_scans_at_rest_at_the_start_join_the_anchoring():
+    world = generate("office", 0)
+    start = world.start
+    slam = Slam(SlamSettings(anchor_rest_scans=True))
     seeds = [LASER.scan(world, start) for _ in range(2)]
     slam.update(seeds[0], start)
     hits = slam.grid.counts()[0].sum()

@@ -42,12 +42,13 @@ class Slam:
     added, which keeps a stable map between key scans.
 
     The start pose is the only absolute knowledge. While the map is young (``anchor_scans``),
-    the seeding scans (the first, and those added at rest at the start pose by
-    ``add_seed_scan``) are matched again, now and then, against the map of the scans added
-    since, and the map is moved so that their mean match sits at the start pose again
-    (``anchor_corrections`` lists each move): the first matches, made against a young map,
-    would otherwise set the heading of everything mapped after them, and each match drawn
-    into new ground bends the map a little more.
+    the seeding scans (the first, and with ``anchor_rest_scans`` those added at rest at the
+    start pose by ``add_seed_scan``) are matched again, now and then, against the map of the
+    scans added since, and the map is moved so that their mean match sits at the start pose
+    again (``anchor_corrections`` lists each move): the first matches, made against a young
+    map, would otherwise set the heading of everything mapped after them, and each match
+    drawn into new ground bends the map a little more. Without ``anchor_rest_scans`` the
+    scans at rest end the anchoring: they hold the heading themselves.
     """
 
     def __init__(self, settings: SlamSettings | None = None, grid: GridSettings | None = None) -> None:
@@ -163,14 +164,16 @@ class Slam:
 
     def add_seed_scan(self, scan: LaserScan) -> None:
         """Adds a scan taken at rest at the start pose to the map the first scan seeded; only
-        before any other scan. Re-anchoring then matches it too: the mean match of twenty
-        seeds is far less noisy than one (one seed matched against the map of 160 scans:
-        0.07 deg, one sigma)."""
+        before any other scan. With ``anchor_rest_scans`` re-anchoring then matches it too (the
+        mean match of twenty seeds is far less noisy than one: one seed matched against the
+        map of 160 scans is 0.07 deg off, one sigma); without, it ends the anchoring."""
         if self.grid.empty or len(self.estimates) != 1:
             raise ValueError("add_seed_scan needs the seeding scan first and no other scan since")
         mapped = self._as_mapped(scan)
         self.grid.integrate(mapped, self.estimates[0].pose)
-        if self._seed_scans is not None:
+        if not self.settings.anchor_rest_scans:
+            self._end_anchoring()
+        elif self._seed_scans is not None:
             self._seed_scans.append((scan, mapped))
 
     def _as_mapped(self, scan: LaserScan) -> LaserScan:
