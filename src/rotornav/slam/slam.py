@@ -6,6 +6,8 @@ import math
 import time
 from dataclasses import dataclass
 
+import numpy as np
+
 from rotornav.config import GridSettings, SlamSettings
 from rotornav.geometry import Pose2, wrap_angle
 from rotornav.sensors.laser import LaserScan
@@ -227,10 +229,8 @@ class Slam:
                  if self._good(m)]
         if not found:
             return None
-        # Their mean (the headings relative to the start's, so that none wraps).
-        d = [self._seed_pose.between(p) for p in found]
-        mean = self._seed_pose.compose(Pose2(sum(q.x for q in d) / len(d), sum(q.y for q in d) / len(d),
-                                             sum(q.psi for q in d) / len(d)))
+        # Their mean, taken relative to the start pose so that no heading wraps.
+        mean = self._seed_pose.compose(Pose2.from_array(np.mean([self._seed_pose.between(p).as_array() for p in found], axis=0)))
         move = self._seed_pose.compose(mean.inverse())  # old map frame -> the start pose's frame
         grid = OccupancyGrid(self.grid.settings)
         for _, seed_mapped in self._seed_scans:
