@@ -27,6 +27,19 @@ def test_version_and_help():
         assert command in r.output
 
 
+def test_help_prints_bracketed_notes_and_globbed_settings():
+    # Rich markup would read "[default: ...]" as a style tag and drop it, and Markdown would
+    # read "slalom.*, pirouette.*" as emphasis: both once left holes in the help.
+    wide = {"COLUMNS": "200"}
+    r = runner.invoke(app, ["fly", "--help"], env=wide)
+    assert r.exit_code == 0
+    assert "Output folder [default: a dated folder under runs/]" in r.output
+    assert "Start x,y or x,y,psi_deg (m, deg) [the world's default" in r.output
+    assert "`mission.*`" in r.output or "mission.* for rates" in r.output
+    r = runner.invoke(app, ["maneuver", "--help"], env=wide)
+    assert "maneuver.slalom.*" in r.output and "maneuver.pirouette.*" in r.output
+
+
 def test_config_prints_loadable_defaults(tmp_path):
     r = runner.invoke(app, ["config"])
     assert r.exit_code == 0

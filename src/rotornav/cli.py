@@ -26,6 +26,9 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    # Markdown: help paragraphs reflow to the terminal, and "[default: ...]" in a help text
+    # is printed, not read as Rich markup and dropped.
+    rich_markup_mode="markdown",
 )
 
 
@@ -334,7 +337,7 @@ def trim_cmd(
     speed: float = typer.Option(0.0, "--speed", help="Forward speed of the level flight, m/s (0: hover)."),
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
     stabilizer: Optional[str] = typer.Option(None, "--stabilizer", help="off, damping or hold [settings: vehicle.stabilizer]."),
-    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (vehicle.* are the helicopter's parameters)."),
+    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (`vehicle.*` are the helicopter's parameters)."),
 ) -> None:
     """Trim the helicopter in hover or steady level flight.
 
@@ -408,7 +411,7 @@ def maneuver(
     seed: int = typer.Option(0, "--seed", min=0, help="Seed of the disturbances.", rich_help_panel="Disturbances"),
     model: Optional[str] = typer.Option(None, "--model", help="Model the inverse simulation integrates: linear-aero, linear or nonlinear [settings: control.model].", rich_help_panel="Controller"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
-    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (maneuver.slalom.*, maneuver.pirouette.* size the courses).", rich_help_panel="Settings"),
+    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (`maneuver.slalom.*`, `maneuver.pirouette.*` size the courses).", rich_help_panel="Settings"),
 ) -> None:
     """Fly an ADS-33 manoeuvre: commands by inverse simulation, flown on the nonlinear model.
 
@@ -471,7 +474,7 @@ def maneuver(
 
 @app.command()
 def fly(
-    world_spec: str = typer.Option("office", "--world", help=f"A generator ({', '.join(WORLD_KINDS)}) or a map file [default: the office, seed 0].", rich_help_panel="World"),
+    world_spec: str = typer.Option("office", "--world", help=f"A generator ({', '.join(WORLD_KINDS)}), seeded by --world-seed, or a map file.", rich_help_panel="World"),
     world_seed: int = typer.Option(0, "--world-seed", min=0, help="Seed of the generator.", rich_help_panel="World"),
     cell_m: Optional[float] = typer.Option(None, "--cell-m", help="Cell size of a Moving AI map, m [settings: world.movingai_cell_m].", rich_help_panel="World"),
     start: Optional[str] = typer.Option(None, "--start", help="Start x,y or x,y,psi_deg (m, deg) [the world's default; without a heading it faces the goal].", rich_help_panel="World"),
@@ -479,7 +482,7 @@ def fly(
     seed: int = typer.Option(0, "--seed", min=0, help="Seed of every random draw of the flight (laser noise, gusts, command noise).", rich_help_panel="Flight"),
     animate: bool = typer.Option(False, "--animate", help="Also write flight.mp4 where ffmpeg is present, else flight.gif.", rich_help_panel="Output"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
-    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (mission.* for rates, regimes and disturbances).", rich_help_panel="Settings"),
+    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (`mission.*` for rates, regimes and disturbances).", rich_help_panel="Settings"),
 ) -> None:
     """Fly the helicopter to the goal through a building it does not know: the whole system.
 
