@@ -131,3 +131,51 @@ def test_estimate_velocity_takes_only_the_scans_share_of_an_innovation():
     assert corrected(None) == pytest.approx([0.015, 0.03], abs=1e-12)
     assert corrected(np.eye(2)) == pytest.approx([0.015, 0.03], abs=1e-12)
     assert corrected(np.diag([0.0, 1.0])) == pytest.approx([0.0, 0.03], abs=1e-12)
+
+
+def test_kalman_correction_takes_the_gain_share_of_an_innovation():
+    """OnboardEstimate.correct_kalman against the Kalman update worked by hand. Position and
+    velocity variances 1e-4 (1 cm, 1 cm/s), position-velocity covariance 5e-5 on each axis;
+    the scan fixes x to 1 cm and y to 1 mm (information 1e4 and 1e6 per m^2). A (1, 2) cm
+    innovation: gain 1e-4 / 2e-4 = 0.5 in x and 1e-4 / 1.01e-4 in y, velocity gain 5e-5 /
+    2e-4 and 5e-5 / 1.01e-4; the heading is the match's. A 1 cm match floor adds 1e-4 to
+    the measurement's variance: the x gain falls to 1e-4 / 3e-4."""
+    from rotornav.control.estimator import OnboardEstimate
+    from rotornav.geometry import Pose2
+    from rotornav.vehicle.model import velocity
+
+    ivs = InverseSimulation()
+    base = ivs.trim.state
+
+    def corrected(info, floor_m=0.0):
+        est = OnboardEstimate(ivs.helicopter, base, kalman=(0.0, 0.0, floor_m, 0.0))
+        est.cov = np.array([[1e-4, 0, 5e-5, 0], [0, 1e-4, 0, 5e-5], [5e-5, 0, 1e-4, 0], [0, 5e-5, 0, 1e-4]])
+        p, v0 = est.pose, velocity(est.state).copy()
+        fused = est.correct_kalman(Pose2(p.x + 0.01, p.y + 0.02, p.psi + 0.001), info)
+        assert (est.pose.x, est.pose.y, est.pose.psi) == pytest.approx((fused.x, fused.y, fused.psi), abs=1e-12)
+        return np.array([fused.x - p.x, fused.y - p.y, fused.psi - p.psi]), (velocity(est.state) - v0)[:2], est.cov
+
+    move, dv, cov = corrected(np.diag([1e4, 1e6]))
+    assert move == pytest.approx([0.005, 0.02 / 1.01, 0.001], abs=1e-12)
+    assert dv == pytest.approx([0.01 * 0.25, 0.02 * 5e-5 / 1.01e-4], abs=1e-12)
+    assert cov[0, 0] == pytest.approx(0.5e-4, rel=1e-9) and cov[2, 2] == pytest.approx(1e-4 - 5e-5 * 0.25, rel=1e-9)
+    move, dv, _ = corrected(np.diag([1e4, 1e6]), floor_m=0.01)
+    assert move[0] == pytest.approx(0.01 / 3, abs=1e-12) and dv[0] == pytest.approx(0.01 * 5e-5 / 3e-4, abs=1e-12)
+    # No information along x (an aisle): x keeps the prediction, and so does vx.
+    move, dv, _ = corrected(np.diag([0.0, 1e6]))
+    assert abs(move[0]) < 1e-6 and abs(dv[0]) < 1e-6
+
+
+def test_kalman_prediction_carries_the_covariance():
+    """OnboardEstimate.predict with the Kalman covariance: P <- F P F' + Q over dt, F the
+    constant-velocity step; from P = diag(1e-4) over 0.1 s with noise 1 mm and 1 cm/s per
+    step, the x variance is 1e-4 + 0.01 * 1e-4 + 1e-6 and its covariance with vx 0.1 * 1e-4."""
+    from rotornav.control.estimator import OnboardEstimate
+
+    ivs = InverseSimulation()
+    est = OnboardEstimate(ivs.helicopter, ivs.trim.state, kalman=(0.001, 0.01, 0.0, 0.0))
+    est.cov = 1e-4 * np.eye(4)
+    est.predict(ivs.trim.controls, 0.1)
+    assert est.cov[0, 0] == pytest.approx(1e-4 + 0.01 * 1e-4 + 1e-6, rel=1e-12)
+    assert est.cov[0, 2] == pytest.approx(1e-5, rel=1e-12)
+    assert est.cov[2, 2] == pytest.approx(1e-4 + 1e-4, rel=1e-12)

@@ -46,6 +46,15 @@ def test_small_world_is_reached_without_collision(flight):
     assert np.allclose(np.diff(T["t"]), 0.1)
 
 
+def test_alpha_beta_filter_flies_the_small_world_too():
+    """The filter before the Kalman one (mission.position_filter alpha-beta) stays a working
+    choice: the same targets as the default's."""
+    s = fly_mission(two_rooms(), Pose2(1.0, 1.0, 0.0), (7.0, 3.0),
+                    Settings.model_validate({"mission": {"position_filter": "alpha-beta"}}), seed=0).summary()
+    assert s["outcome"] == "reached", s["reason"]
+    assert s["slam_position_rms_m"] <= 0.02 and s["slam_position_max_m"] <= 0.10, s
+
+
 def test_flight_figure_shows_the_middle_of_the_flight(flight):
     first, middle, last = _chosen(flight.snapshots)
     assert first.time_s == 0.0 and last.time_s == flight.telemetry["t"][-1]

@@ -398,6 +398,37 @@ def test_prior_keeps_the_guess_along_a_corridor_and_the_scan_across():
         _mapped(corridor, truth).update(scan, guess, guess_cov=-np.eye(2))
 
 
+def test_fused_pose_is_the_estimate_and_enters_the_map(scene):
+    """Slam.update's fuse: a good match's pose is replaced by the caller's, which is what the
+    estimate reports and where the scan is drawn. Checked on the map itself: the scan drawn
+    at a pose 5 cm off puts its hits 5 cm off, so a fresh noiseless scan from the truth then
+    matches 5 cm off too (tolerance 5 mm: the cells are 10 mm); unfused it matches the truth."""
+    world, truth, grid = scene
+    scan = LASER.scan(world, truth)
+    seen = []
+
+    def fuse(match):
+        seen.append(match)
+        return Pose2(match.pose.x + 0.05, match.pose.y, match.pose.psi)
+
+    fused, plain = Slam(), Slam()
+    for slam in (fused, plain):
+        slam.update(LASER.scan(world, truth), truth)  # the seed, at the truth
+    e = fused.update(scan, truth, fuse=fuse)
+    assert len(seen) == 1 and e.matched and e.map_updated
+    assert e.pose.x == pytest.approx(seen[0].pose.x + 0.05, abs=1e-12)
+    assert abs(plain.update(scan, truth).pose.x - truth.x) < 0.005  # unfused: the match, at the truth
+    # Matched against only the fused scan's hits (the seed's left out), from the truth.
+    only = Slam()
+    only.grid.integrate(scan, e.pose)
+    m = ScanMatcher().match(LASER.scan(world, truth), truth, only.grid)
+    assert m.pose.x - truth.x == pytest.approx(0.05, abs=0.005)  # measured 4.7 cm
+    bad = Slam()
+    bad.update(LASER.scan(world, truth), truth)
+    blank = LaserScan(np.full(len(scan.ranges), np.nan), scan.angle_min, scan.angle_increment, scan.range_min, scan.range_max)
+    assert not bad.update(blank, truth, fuse=fuse).matched and len(seen) == 1  # no match, nothing to fuse
+
+
 def test_scan_share_is_small_along_a_corridor_and_near_one_in_a_room(scene):
     """MatchResult.scan_share, the part of a prior-held match's move the scan made, from the
     objective's Hessian over 10 cm steps. Along a wall-end-free corridor the scan knows

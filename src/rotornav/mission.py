@@ -143,7 +143,12 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
     sim = Simulator(world, settings, start, rng)
     ivs = InverseSimulation(settings.vehicle, cs, sim.helicopter)
     ivs.reset()
-    est = OnboardEstimate(ivs.helicopter, sim.state, cs.substeps, m.velocity_gain)  # the start is known
+    kalman = (m.kalman_position_noise_m, m.kalman_velocity_noise_mps, m.kalman_match_floor_m, m.kalman_prior_floor_m) \
+        if m.position_filter == "kalman" else None
+    est = OnboardEstimate(ivs.helicopter, sim.state, cs.substeps, m.velocity_gain, kalman)  # the start is known
+
+    def fuse_match(match) -> Pose2:  # the scan's information about the position: the objective's curvature, per point
+        return est.correct_kalman(match.pose, settings.slam.matcher.prior_points * match.scan_hessian)
     slam = Slam(settings.slam, settings.grid)
     planner = PathPlanner(settings.planner, radius + m.safety_margin_m)
     try:
@@ -258,10 +263,16 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
             guess = est.pose
             since = t + dt - last_match_t  # s since the last good match
             gate = m.innovation_gate_m + m.innovation_gate_growth_mps * since
-            # The prediction as the match's prior: its error grows as a random walk since the last match.
-            periods = max(1.0, since * m.slam_rate_hz)
-            guess_cov = m.prediction_std_m ** 2 * periods * np.eye(2) if m.prediction_std_m > 0 else None
-            estimate = slam.update(scan, guess, gate if m.innovation_gate_m > 0 else None, guess_cov)
+            if est.cov is not None:
+                # Kalman: the predicted covariance is the match's prior, and the match fused with
+                # the prediction is the estimate and where the scan enters the map.
+                guess_cov, fuse = est.prior_cov(), fuse_match
+            else:
+                # The prediction as the match's prior: its error grows as a random walk since the last match.
+                periods = max(1.0, since * m.slam_rate_hz)
+                guess_cov = m.prediction_std_m ** 2 * periods * np.eye(2) if m.prediction_std_m > 0 else None
+                fuse = None
+            estimate = slam.update(scan, guess, gate if m.innovation_gate_m > 0 else None, guess_cov, fuse)
             timers["slam"] += time.perf_counter() - t_slam
             matched = estimate.matched
             slam_t.append(t + dt)
@@ -270,7 +281,8 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
             slam_ok.append(matched)
             t_ctl = time.perf_counter()
             if matched:
-                est.correct(estimate.pose, slam_every * dt, estimate.match.scan_share() if estimate.match else None)
+                if est.cov is None:  # alpha-beta (the Kalman filter fused the match in slam.update)
+                    est.correct(estimate.pose, slam_every * dt, estimate.match.scan_share() if estimate.match else None)
                 last_match_t, matches_in_row = t + dt, matches_in_row + 1
             else:
                 matches_in_row = 0

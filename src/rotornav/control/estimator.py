@@ -3,8 +3,11 @@
 The laser sees the plane only, so the estimate joins three sources (the paper's stage IV
 and its stabilisation system): the onboard model's prediction over each command step; the
 stabiliser's own sensing of roll, pitch, body rates and height (the paper assumes that
-system; a 2D laser cannot see them); and SLAM's pose, which sets the position and heading
-and, through the innovation of the position, corrects the ground velocity.
+system; a 2D laser cannot see them); and SLAM's pose. Two ways to take the pose in: a
+Kalman filter on the position and ground velocity (the default), whose covariance weighs each
+match by what its scan can tell, so that along an aisle the prediction holds the position
+and across it the scan does; or an alpha-beta filter, in which the pose sets the position and
+its innovation corrects the velocity by a fixed gain.
 """
 
 from __future__ import annotations
@@ -21,11 +24,15 @@ _SENSED = {"p": 3, "q": 4, "r": 5, "theta": 7, "phi": 8, "w": 2, "z": 14}
 class OnboardEstimate:
     """The controller's estimate of the full model state (15 values, model frames)."""
 
-    def __init__(self, helicopter: Helicopter, state, substeps: int = 10, velocity_gain: float = 0.3):
+    def __init__(self, helicopter: Helicopter, state, substeps: int = 10, velocity_gain: float = 0.3,
+                 kalman: tuple[float, float, float, float] | None = None):
         self.helicopter = helicopter
         self.state = np.array(state, dtype=float)
         self.substeps = substeps
         self.velocity_gain = velocity_gain
+        # Kalman: position noise (m) and velocity noise (m/s) per command step, match floor and prior floor (m)
+        self.kalman = kalman
+        self.cov = np.diag([1e-6, 1e-6, 1e-6, 1e-6]) if kalman else None  # x, y, vx, vy, global frame
 
     @property
     def pose(self) -> Pose2:
@@ -38,8 +45,51 @@ class OnboardEstimate:
         return velocity(self.state)
 
     def predict(self, controls, dt_s: float) -> None:
-        """The onboard model (still air) flies the commanded controls for ``dt_s``."""
+        """The onboard model (still air) flies the commanded controls for ``dt_s``; with the
+        Kalman filter the position and velocity covariance grows as a constant-velocity
+        model's with the process noise."""
         self.state = self.helicopter.simulate(self.state, controls, dt_s, self.substeps)[-1]
+        if self.cov is not None:
+            qp, qv = self.kalman[0], self.kalman[1]
+            f = np.eye(4)
+            f[0, 2] = f[1, 3] = dt_s
+            self.cov = f @ self.cov @ f.T + np.diag([qp * qp, qp * qp, qv * qv, qv * qv])
+
+    def prior_cov(self) -> np.ndarray:
+        """Kalman: the predicted position covariance, m^2, with the prior floor."""
+        floor = self.kalman[3]
+        return self.cov[:2, :2] + floor * floor * np.eye(2)
+
+    def correct_kalman(self, pose: Pose2, scan_information) -> Pose2:
+        """Kalman: ``pose`` is a match and ``scan_information`` its scan's 2 x 2 information
+        about the position (1/m^2, global frame). The match's position is a measurement of
+        that information, with the match floor (``kalman[2]``) added to its covariance;
+        position and velocity take the Kalman gain's share of the innovation, the heading is
+        the match's. Returns the fused pose."""
+        here = position(self.state)
+        innovation = np.array([pose.x - here[0], pose.y - here[1]])
+        # A curvature that could not be taken (too few points a step away) says nothing; one
+        # that is infinite, that the position is pinned.
+        j = np.nan_to_num(np.asarray(scan_information, dtype=float), nan=0.0, posinf=1e12, neginf=-1e12)
+        w, vec = np.linalg.eigh(0.5 * (j + j.T))
+        floor = self.kalman[2]
+        r = (vec * (1.0 / np.maximum(w, 1e-9) + floor * floor)) @ vec.T  # inv(J) + floor^2 I
+        p = self.cov
+        gain = p[:, :2] @ np.linalg.inv(p[:2, :2] + r)
+        step = gain @ innovation
+        self.cov = p - gain @ p[:2, :]
+        self.cov = 0.5 * (self.cov + self.cov.T)
+        v = velocity(self.state)
+        v[:2] = v[:2] + step[2:]
+        fused = Pose2(float(here[0] + step[0]), float(here[1] + step[1]), pose.psi)
+        self._set(fused, v)
+        return fused
+
+    def _set(self, pose: Pose2, velocity_enu) -> None:
+        """The plane position and heading become ``pose``, the ground velocity ``velocity_enu``."""
+        self.state[6] = self.state[6] + wrap_angle(-pose.psi - self.state[6])  # model heading is -psi
+        self.state = with_velocity(self.state, velocity_enu)
+        self.state[12:14] = flip_frame([pose.x, pose.y, 0.0])[:2]
 
     def sense(self, reading: dict[str, float]) -> None:
         """The stabiliser's attitude, rate and height readings replace the prediction's."""
@@ -57,7 +107,4 @@ class OnboardEstimate:
         innovation = np.array([pose.x - here[0], pose.y - here[1], 0.0])
         if share is not None:
             innovation[:2] = np.asarray(share) @ innovation[:2]
-        v = velocity(self.state) + self.velocity_gain * innovation / dt_s
-        self.state[6] = self.state[6] + wrap_angle(-pose.psi - self.state[6])  # model heading is -psi
-        self.state = with_velocity(self.state, v)
-        self.state[12:14] = flip_frame([pose.x, pose.y, 0.0])[:2]
+        self._set(pose, velocity(self.state) + self.velocity_gain * innovation / dt_s)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -113,13 +114,16 @@ class Slam:
         return moved or turned
 
     def update(self, scan: LaserScan, guess: Pose2, max_shift_m: float | None = None,
-               guess_cov=None) -> Estimate:
+               guess_cov=None, fuse: Callable[[MatchResult], Pose2] | None = None) -> Estimate:
         """One step of Algorithm 1 and the map update; returns the estimate. With
         ``max_shift_m``, a match that moves the pose farther than that from the guess is no
         match (an innovation gate, for guesses known to be good: a predicted pose). With
         ``guess_cov`` (the guess's 2 x 2 position covariance, m^2, from a caller that
         predicts it, such as the mission's onboard model), the guess is a prior of the match
-        (ScanMatcher.match): where the scan cannot tell positions apart, the guess decides."""
+        (ScanMatcher.match): where the scan cannot tell positions apart, the guess decides.
+        With ``fuse``, a good match's pose is replaced by ``fuse(match)`` (the caller's
+        estimate from the match and its own prediction, such as the mission's Kalman
+        filter), and that pose is the estimate and where the scan enters the map."""
         t0 = time.perf_counter()
         match = None
         if self.grid.empty:
@@ -130,6 +134,8 @@ class Slam:
             matched = self._good(match) and (
                 max_shift_m is None or math.hypot(match.pose.x - guess.x, match.pose.y - guess.y) <= max_shift_m)
             pose = match.pose if matched else guess  # a bad match says nothing better than the guess
+            if matched and fuse is not None:
+                pose = fuse(match)  # the caller's estimate from the match and its own prediction
             error, fraction, points, iterations = match.inlier_error, match.inlier_fraction, match.points, match.iterations
         updated = False
         vg, vb, yaw_rate = self._velocities(pose, scan.stamp)  # in the frame of the last estimate
