@@ -30,8 +30,8 @@ class OnboardEstimate:
         self.state = np.array(state, dtype=float)
         self.substeps = substeps
         self.velocity_gain = velocity_gain
-        # Kalman: position noise (m) and velocity noise (m/s) per command step, match floor and prior floor (m)
-        self.kalman = kalman
+        # Kalman: (position noise m, velocity noise m/s per command step, match floor m, prior floor m)
+        self.position_noise_m, self.velocity_noise_mps, self.match_floor_m, self.prior_floor_m = kalman or (0, 0, 0, 0)
         self.cov = np.diag([1e-6, 1e-6, 1e-6, 1e-6]) if kalman else None  # x, y, vx, vy, global frame
 
     @property
@@ -50,20 +50,19 @@ class OnboardEstimate:
         model's with the process noise."""
         self.state = self.helicopter.simulate(self.state, controls, dt_s, self.substeps)[-1]
         if self.cov is not None:
-            qp, qv = self.kalman[0], self.kalman[1]
+            qp, qv = self.position_noise_m, self.velocity_noise_mps
             f = np.eye(4)
             f[0, 2] = f[1, 3] = dt_s
             self.cov = f @ self.cov @ f.T + np.diag([qp * qp, qp * qp, qv * qv, qv * qv])
 
     def prior_cov(self) -> np.ndarray:
         """Kalman: the predicted position covariance, m^2, with the prior floor."""
-        floor = self.kalman[3]
-        return self.cov[:2, :2] + floor * floor * np.eye(2)
+        return self.cov[:2, :2] + self.prior_floor_m ** 2 * np.eye(2)
 
     def correct_kalman(self, pose: Pose2, scan_information) -> Pose2:
         """Kalman: ``pose`` is a match and ``scan_information`` its scan's 2 x 2 information
         about the position (1/m^2, global frame). The match's position is a measurement of
-        that information, with the match floor (``kalman[2]``) added to its covariance;
+        that information, with the match floor squared added to its covariance;
         position and velocity take the Kalman gain's share of the innovation, the heading is
         the match's. Returns the fused pose."""
         here = position(self.state)
@@ -72,8 +71,7 @@ class OnboardEstimate:
         # that is infinite, that the position is pinned.
         j = np.nan_to_num(np.asarray(scan_information, dtype=float), nan=0.0, posinf=1e12, neginf=-1e12)
         w, vec = np.linalg.eigh(0.5 * (j + j.T))
-        floor = self.kalman[2]
-        r = (vec * (1.0 / np.maximum(w, 1e-9) + floor * floor)) @ vec.T  # inv(J) + floor^2 I
+        r = (vec * (1.0 / np.maximum(w, 1e-9) + self.match_floor_m ** 2)) @ vec.T  # inv(J) + floor^2 I
         p = self.cov
         gain = p[:, :2] @ np.linalg.inv(p[:2, :2] + r)
         step = gain @ innovation
