@@ -10,8 +10,8 @@ import time
 
 import pytest
 
-from rotornav.campaign import (Campaign, CampaignError, comparable, read_results, run_campaign, summarize, varied,
-                               wilson, write_summary)
+from rotornav.campaign import (Campaign, CampaignError, comparable, paired, read_results, run_campaign, summarize,
+                               varied, wilson, write_summary)
 
 # Tiny missions: the dead-end worlds flown for 3 s (a timeout each), about 0.2 s of wall time.
 TINY = {"mission.max_time_s": [3.0]}
@@ -45,14 +45,52 @@ def test_local_campaign_writes_results_and_summary(tmp_path):
     keys = {(r["world_seed"], r["seed"], r["set"]["mission.wind_sigma_mps"]) for r in records}
     assert keys == {(w, s, v) for w in (0, 1) for s in (0, 1) for v in (0.0, 0.2)}
     paths = write_summary(records, c, tmp_path)
-    assert {p.name for p in paths.values()} == {"summary.csv", "summary.md", "success.png", "errors.png"}
+    assert {p.name for p in paths.values()} == {"summary.csv", "summary.md", "success.png", "errors.png", "paired.csv"}
     rows = summarize(records, varied(c))
     assert {r["parameter"] for r in rows} == {"world_seed", "seed", "mission.wind_sigma_mps"}
     assert all(r["runs"] == 4 for r in rows)
     assert "mission.wind_sigma_mps" in (tmp_path / "summary.md").read_text()
+    assert "Paired against the first value" in (tmp_path / "summary.md").read_text()
     # One worker gives the same missions as two.
     one = run_campaign(c, tmp_path / "one", "local", workers=1)
     assert sorted(map(json.dumps, map(comparable, one))) == sorted(map(json.dumps, map(comparable, records)))
+
+
+def test_paired_ratios_against_a_hand_computation():
+    """paired() on made-up records, two settings varied over two worlds and two seeds. Setting
+    a's second value halves the SLAM error of half the missions and doubles the other half's:
+    over 8 pairs the log ratios are +-ln 2, so the geometric mean is 1 and its standard error
+    ln 2 / sqrt(7) (sample deviation ln 2 sqrt(8 / 7), over sqrt(8)). Setting b's second value
+    triples every error: 3, standard error 0. Each mission's base error depends on b, so
+    pairing across b's values would show. One failed mission leaves its pair unmeasured: a's
+    ratio is then over 4 halvings and 3 doublings, 2^(-1/7)."""
+    import itertools
+
+    def record(world, seed, a, b, failed=False):
+        factor = (0.5 if seed == 0 else 2.0) if a == 2 else 1.0
+        rms = 0.01 * (1 + seed + (world == "maze")) * (3.0 if b == 20 else 1.0) * factor
+        metrics = None if failed else {"slam_position_rms_m": rms, "slam_position_max_m": 2 * rms}
+        return {"world": world, "world_seed": 0, "seed": seed, "set": {"a": a, "b": b},
+                "status": "failed" if failed else "done", "outcome": "failed" if failed else "reached", "metrics": metrics}
+
+    c = Campaign(["office", "maze"], [0], [0, 1], {"a": [1, 2], "b": [10, 20]})
+    combos = list(itertools.product(("office", "maze"), (0, 1), (1, 2), (10, 20)))
+    rows = {r["setting"]: r for r in paired([record(*k) for k in combos], c)}
+    a, b = rows["a"], rows["b"]
+    assert (a["value"], a["against"], a["pairs"], a["measured"]) == (2, 1, 8, 8)
+    assert a["slam_rms_ratio"] == pytest.approx(1.0, abs=1e-12)
+    assert a["slam_rms_ratio_se"] == pytest.approx(math.log(2) / math.sqrt(7), rel=1e-12)
+    assert a["slam_largest_ratio"] == pytest.approx(1.0, abs=1e-12) and a["rms_better"] == 4
+    assert b["slam_rms_ratio"] == pytest.approx(3.0, rel=1e-12) and b["slam_rms_ratio_se"] == pytest.approx(0.0, abs=1e-12)
+
+    records = [record(*k, failed=(k == ("maze", 1, 2, 20))) for k in combos]
+    rows = {r["setting"]: r for r in paired(records, c)}
+    a, b = rows["a"], rows["b"]
+    assert (a["pairs"], a["measured"], a["reached"], a["reached_against"]) == (8, 7, 7, 8)
+    assert a["slam_rms_ratio"] == pytest.approx(2 ** (-1 / 7), rel=1e-12)
+    assert (b["measured"], b["slam_rms_ratio"]) == (7, pytest.approx(3.0, rel=1e-12))
+    # A setting with one value, or none varied, gives no rows.
+    assert paired(records, Campaign(["office"], [0], [0, 1], {"a": [1]})) == []
 
 
 def test_a_failing_mission_is_recorded_and_the_rest_run(tmp_path):

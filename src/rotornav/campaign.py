@@ -394,8 +394,60 @@ def summarize(records: list[dict], parameters: list[str]) -> list[dict]:
     return rows
 
 
+def _ratio(new: list[float], base: list[float]) -> tuple[float, float]:
+    """The geometric mean of new / base over pairs and its standard error (delta method:
+    the mean log ratio's standard error times the mean); NaN where undefined."""
+    logs = np.log(np.asarray(new, dtype=float) / np.asarray(base, dtype=float))
+    if len(logs) == 0:
+        return (math.nan, math.nan)
+    mean = float(np.exp(logs.mean()))
+    return (mean, mean * float(logs.std(ddof=1)) / math.sqrt(len(logs)) if len(logs) > 1 else math.nan)
+
+
+def paired(records: list[dict], campaign: Campaign) -> list[dict]:
+    """Each later value of a setting given more than one, against its first value, mission by
+    mission: the same world, world seed, seed and values of the other settings. Missions
+    differ several times over with their world and noise, and a change that moves them all by
+    a few per cent is lost between medians; the ratio within each pair is not. Per value: the
+    pairs, the SLAM position RMS and largest error as the geometric mean of their paired
+    ratios with its standard error (over the pairs where both flew and measured an error),
+    the pairs whose RMS the value made smaller, and the goals reached with either value."""
+    def key(r: dict, name: str) -> str:
+        others = {k: v for k, v in r["set"].items() if k != name}
+        return json.dumps([r["world"], r["world_seed"], r["seed"], others], sort_keys=True, default=str)
+
+    def errors(r: dict) -> tuple[float, float] | None:
+        m = r.get("metrics") or {}
+        rms, largest = m.get("slam_position_rms_m", math.nan), m.get("slam_position_max_m", math.nan)
+        return (rms, largest) if r["status"] == "done" and rms > 0 and largest > 0 else None  # NaN fails both
+
+    rows = []
+    for name, values in campaign.sets.items():
+        by_value: dict[str, dict[str, dict]] = {}
+        for r in records:
+            by_value.setdefault(json.dumps(r["set"].get(name), default=str), {})[key(r, name)] = r
+        base = by_value.get(json.dumps(values[0], default=str), {})
+        for value in values[1:]:
+            other = by_value.get(json.dumps(value, default=str), {})
+            pairs = [(base[k], other[k]) for k in sorted(set(base) & set(other))]
+            measured = [(errors(b), errors(o)) for b, o in pairs]
+            measured = [(b, o) for b, o in measured if b is not None and o is not None]
+            rms = _ratio([o[0] for _, o in measured], [b[0] for b, _ in measured])
+            largest = _ratio([o[1] for _, o in measured], [b[1] for b, _ in measured])
+            rows.append({
+                "setting": name, "value": value, "against": values[0], "pairs": len(pairs), "measured": len(measured),
+                "slam_rms_ratio": rms[0], "slam_rms_ratio_se": rms[1],
+                "slam_largest_ratio": largest[0], "slam_largest_ratio_se": largest[1],
+                "rms_better": sum(o[0] < b[0] for b, o in measured),
+                "reached": sum(o["outcome"] == "reached" for _, o in pairs),
+                "reached_against": sum(b["outcome"] == "reached" for b, _ in pairs),
+            })
+    return rows
+
+
 def write_summary(records: list[dict], campaign: Campaign, out: str | Path) -> dict[str, Path]:
-    """summary.csv, summary.md, success.png and errors.png in ``out``."""
+    """summary.csv, summary.md, success.png and errors.png in ``out``; paired.csv too when a
+    setting takes more than one value (``paired``)."""
     from rotornav.files import write_text_atomic
     from rotornav.io.tables import write_csv
 
@@ -411,6 +463,17 @@ def write_summary(records: list[dict], campaign: Campaign, out: str | Path) -> d
                      f"({100 * r['success_low']:.1f} to {100 * r['success_high']:.1f}) | {100 * r['slam_rms_median_m']:.2f} / "
                      f"{100 * r['slam_rms_p90_m']:.2f} | {r['length_ratio_median']:.3f} / {r['length_ratio_p90']:.3f} | "
                      f"{r['real_time_factor_median']:.1f} |")
+    pairs = paired(records, campaign)
+    if pairs:
+        paths["paired"] = write_csv(out / "paired.csv", {k: np.array([r[k] for r in pairs], dtype=object) for k in pairs[0]})
+        lines += ["", "Paired against the first value (the same world, world seed, seed and other settings; "
+                  "ratios are geometric means of the pairs' ratios, +- one standard error):", "",
+                  "| setting | value | against | pairs | SLAM RMS ratio | largest error ratio | RMS smaller in | reached |",
+                  "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+        for r in pairs:
+            lines.append(f"| {r['setting']} | {r['value']} | {r['against']} | {r['pairs']} | {r['slam_rms_ratio']:.3f} +- "
+                         f"{r['slam_rms_ratio_se']:.3f} | {r['slam_largest_ratio']:.3f} +- {r['slam_largest_ratio_se']:.3f} | "
+                         f"{r['rms_better']} of {r['measured']} | {r['reached']} against {r['reached_against']} |")
     outcomes = Counter(r["outcome"] for r in records)
     lines += ["", "Outcomes: " + ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items()))]
     failed = [r for r in records if r["status"] == "failed"]
@@ -435,5 +498,5 @@ def comparable(record: dict) -> dict:
     return r
 
 
-__all__ = ["Campaign", "CampaignError", "comparable", "parse_sets", "parse_values", "read_results", "run_campaign",
-           "run_one", "summarize", "wilson", "write_summary"]
+__all__ = ["Campaign", "CampaignError", "comparable", "paired", "parse_sets", "parse_values", "read_results",
+           "run_campaign", "run_one", "summarize", "wilson", "write_summary"]

@@ -558,7 +558,7 @@ def fly(
 @app.command()
 def campaign(
     campaign_file: Optional[Path] = typer.Argument(None, help="A YAML campaign file (worlds, world_seeds, seeds, set, config, time_limit_s) instead of the options."),
-    out: Path = typer.Option(..., "--out", help="Campaign folder: results.jsonl, summary.csv, summary.md, success.png, errors.png.", rich_help_panel="Output"),
+    out: Path = typer.Option(..., "--out", help="Campaign folder: results.jsonl, summary.csv, summary.md, paired.csv, success.png, errors.png.", rich_help_panel="Output"),
     worlds: str = typer.Option("office", "--worlds", help=f"Comma-separated world kinds ({', '.join(WORLD_KINDS)}) or map files.", rich_help_panel="What to vary"),
     world_seeds: str = typer.Option("0", "--world-seeds", help="World seeds: a range 0..9 or a list 1,4,7.", rich_help_panel="What to vary"),
     seeds: str = typer.Option("0", "--seeds", help="Flight seeds: a range or a list.", rich_help_panel="What to vary"),
@@ -576,6 +576,12 @@ def campaign(
     time limit is recorded as failed and the campaign goes on. At the end: summary.csv
     and summary.md (per value: runs, success rate with a 95 % interval, SLAM error and
     length ratio quantiles, real-time factor), success.png and errors.png.
+
+    A setting given two or more values is also compared mission by mission: each later
+    value against the first, on the same world, world seed and seed (summary.md and
+    paired.csv: the SLAM RMS and largest-error ratios as geometric means of the pairs'
+    ratios with their standard errors). A change of a few per cent is lost between the
+    medians of missions that differ several times over, and shows in the pairs.
     """
     from rotornav.campaign import Campaign, CampaignError, parse_sets, parse_values, run_campaign, write_summary
 
