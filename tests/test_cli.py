@@ -279,6 +279,8 @@ def test_fly_writes_every_output_and_repeats_itself(tmp_path):
         r = runner.invoke(app, ["fly", "--world", "dead-end", "--world-seed", "1", "--seed", "3", "--out", str(out)])
         assert r.exit_code == 0, r.output
         assert "outcome   reached" in r.output and "x real time" in r.output
+        # Not a terminal: a progress line per 10 s of flight, no carriage-return redraws in the log.
+        assert "flying dead-end-1: t =   10.0 s, flight\n" in r.output and "\r" not in r.output
         runs.append(out)
     a, b = runs
     s = json.loads((a / "summary.json").read_text())

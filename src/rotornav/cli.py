@@ -511,15 +511,22 @@ def fly(
     start_pose, g = _endpoints(w, start, goal, settings.vehicle.radius_m, with_heading=True)
     folder = make_run_dir(out, f"fly_{w.name}")
 
+    tty = sys.stderr.isatty()
+
     def progress(t: float, regime: str) -> None:
-        sys.stderr.write(f"\rflying {w.name}: t = {t:6.1f} s, {regime:9s}")
+        # On a terminal one line redrawn each flight second; in a log a line per 10 s.
+        if tty:
+            sys.stderr.write(f"\rflying {w.name}: t = {t:6.1f} s, {regime:9s}")
+        elif round(t) % 10 == 0:
+            sys.stderr.write(f"flying {w.name}: t = {t:6.1f} s, {regime}\n")
         sys.stderr.flush()
 
     try:
         result = fly_mission(w, start_pose, g, settings, seed, progress=progress)
     except ValueError as error:
         _fail(str(error))
-    sys.stderr.write("\n")
+    if tty:
+        sys.stderr.write("\n")
     summary = result.summary()
     T = result.telemetry
     write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
