@@ -411,7 +411,7 @@ def paired(records: list[dict], campaign: Campaign) -> list[dict]:
     a few per cent is lost between medians; the ratio within each pair is not. Per value: the
     pairs, the SLAM position RMS and largest error as the geometric mean of their paired
     ratios with its standard error (over the pairs where both flew and measured an error),
-    the pairs whose RMS the value made smaller, and the goals reached with either value."""
+    the pairs whose RMS the value made smaller, and the goals reached with each of the two."""
     def key(r: dict, name: str) -> str:
         others = {k: v for k, v in r["set"].items() if k != name}
         return json.dumps([r["world"], r["world_seed"], r["seed"], others], sort_keys=True, default=str)
