@@ -211,6 +211,9 @@ NB_MODULE(_core, m) {
       .def_rw("prior_xx", &MatchSettings::prior_xx)
       .def_rw("prior_xy", &MatchSettings::prior_xy)
       .def_rw("prior_yy", &MatchSettings::prior_yy)
+      .def_rw("profile_half_m", &MatchSettings::profile_half_m)
+      .def_rw("profile_steps", &MatchSettings::profile_steps)
+      .def_rw("profile_points", &MatchSettings::profile_points)
       .def_rw("max_range_m", &MatchSettings::max_range_m)
       .def_rw("recasts", &MatchSettings::recasts)
       .def_rw("recast_xy_m", &MatchSettings::recast_xy_m)
@@ -245,6 +248,10 @@ NB_MODULE(_core, m) {
       .def_ro("hxx", &MatchResult::hxx)
       .def_ro("hxy", &MatchResult::hxy)
       .def_ro("hyy", &MatchResult::hyy)
+      .def_ro("profile_wx", &MatchResult::profile_wx)
+      .def_ro("profile_wy", &MatchResult::profile_wy)
+      .def_ro("profile_mean_m", &MatchResult::profile_mean_m)
+      .def_ro("profile_var_m2", &MatchResult::profile_var_m2)
       ;
 
   nb::class_<LikelihoodField>(m, "LikelihoodField")

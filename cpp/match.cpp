@@ -351,6 +351,43 @@ void scan_hessian(const ShiftObjective& f, const double shift[3], double psi, Ma
   out.hxy = (at(h, h) - at(h, -h) - at(-h, h) + at(-h, -h)) / (4 * h * h);
 }
 
+// The likelihood profile of the objective along the Hessian's weakest direction (see
+// MatchSettings::profile_half_m), at the final pass's virtual scan and the estimate's
+// heading; into out.profile_*. The objective here is the scan's alone (no prior), so the
+// profile says where the scan puts the pose, not where the prior held it.
+void scan_profile(const ShiftObjective& f, const double shift[3], double psi, const MatchSettings& s, MatchResult& out) {
+  if (!std::isfinite(out.hxx + out.hxy + out.hyy) || s.profile_steps < 2) return;
+  // The eigenvector of the smaller eigenvalue of [[hxx, hxy], [hxy, hyy]].
+  const double a = out.hxx, b = out.hxy, d = out.hyy;
+  const double lo = 0.5 * (a + d) - std::sqrt(0.25 * (a - d) * (a - d) + b * b);
+  double wx = b, wy = lo - a;
+  if (std::hypot(wx, wy) < 1e-12) wx = lo - d, wy = b;
+  if (std::hypot(wx, wy) < 1e-12) wx = 1.0, wy = 0.0;
+  const double norm = std::hypot(wx, wy);
+  wx /= norm, wy /= norm;
+  const double c = std::cos(psi), sn = std::sin(psi);
+  const int k_n = s.profile_steps;
+  std::vector<double> off(k_n), val(k_n);
+  double f_min = kInf;
+  for (int k = 0; k < k_n; ++k) {
+    off[k] = -s.profile_half_m + 2.0 * s.profile_half_m * k / (k_n - 1);
+    const double gx = off[k] * wx, gy = off[k] * wy;
+    val[k] = f(shift[0] + c * gx + sn * gy, shift[1] - sn * gx + c * gy, shift[2]).value;
+    if (std::isfinite(val[k])) f_min = std::min(f_min, val[k]);
+  }
+  if (!std::isfinite(f_min)) return;
+  double sw = 0.0, swd = 0.0, swdd = 0.0;
+  for (int k = 0; k < k_n; ++k) {
+    if (!std::isfinite(val[k])) continue;
+    const double w = std::exp(-s.profile_points * (val[k] - f_min));
+    sw += w, swd += w * off[k], swdd += w * off[k] * off[k];
+  }
+  const double mean = swd / sw, step = 2.0 * s.profile_half_m / (k_n - 1);
+  out.profile_wx = wx, out.profile_wy = wy, out.profile_mean_m = mean;
+  // Plus a uniform spread over one step: the lattice cannot tell positions within a step apart.
+  out.profile_var_m2 = std::max(swdd / sw - mean * mean, 0.0) + step * step / 12.0;
+}
+
 // The pattern search with its re-casts from one start pose (steps 3 to 10 of Algorithm 1).
 MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, const Beams& beams, double x, double y,
                    double psi, const MatchSettings& s, bool bounded, double gx, double gy) {
@@ -378,8 +415,10 @@ MatchResult refine(const HitGrid& grid, const std::vector<Point>& pts, const Bea
     // A pass that barely moved needs no re-cast (below).
     const bool barely_moved = std::hypot(r.shift[0], r.shift[1]) < s.recast_xy_m && std::abs(r.shift[2]) < s.recast_psi_rad;
     // After the last pass, with a prior: the scan's own curvature.
-    if ((pass == s.recasts || barely_moved) && s.has_prior() && std::isfinite(r.best.value))
+    if ((pass == s.recasts || barely_moved) && s.has_prior() && std::isfinite(r.best.value)) {
       scan_hessian(f, r.shift, psi, out);
+      if (s.profile_half_m > 0.0) scan_profile(f, r.shift, psi, s, out);
+    }
     out.iterations += r.evaluations;
     out.passes = pass + 1;
     out.error = r.best.value;

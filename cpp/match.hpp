@@ -56,6 +56,14 @@ struct MatchSettings {
   // semi-definite; all 0: none). Where the scan cannot tell positions apart (along an aisle)
   // the guess decides.
   double prior_xx = 0.0, prior_xy = 0.0, prior_yy = 0.0;
+  // With a prior and profile_half_m > 0: the scan objective is also taken at profile_steps
+  // positions within +- profile_half_m of the estimate along the direction its Hessian is
+  // weakest in, and exp(-profile_points * (f - f_min)) weighs them: the mean and variance
+  // of that likelihood say where along an aisle the scan alone puts the pose, and how sure
+  // it is, where the objective has more than one minimum there.
+  double profile_half_m = 0.0;
+  int profile_steps = 15;
+  double profile_points = 500.0;
   bool has_prior() const { return prior_xx != 0.0 || prior_xy != 0.0 || prior_yy != 0.0; }
   double prior(double dx, double dy) const { return prior_xx * dx * dx + 2.0 * prior_xy * dx * dy + prior_yy * dy * dy; }
 };
@@ -120,6 +128,9 @@ struct MatchResult {
   // prior's 2 * [[prior_xx, prior_xy], [prior_xy, prior_yy]]: how much of the estimate's pull
   // from the guess the scan made. NaN without a prior.
   double hxx = NAN, hxy = NAN, hyy = NAN;
+  // With a profile (MatchSettings::profile_half_m): its unit direction (global frame), the
+  // likelihood's mean offset along it from the estimate (m) and its variance (m^2). NaN without.
+  double profile_wx = NAN, profile_wy = NAN, profile_mean_m = NAN, profile_var_m2 = NAN;
 };
 
 // Matches a scan (beam i at angle_min + i * increment in the sensor frame) against the grid,

@@ -528,3 +528,64 @@ def test_a_search_that_slides_along_a_corridor_is_checked_by_the_coarse_start():
     assert largest_error(coarse_skip_error=0.9, coarse_if_moved_m=0) > 0.3
     assert largest_error(coarse_skip_error=0.9) < 0.1
     assert largest_error() < 0.1
+
+
+def test_likelihood_profile_finds_what_the_scan_alone_says_along_a_corridor(scene):
+    """MatchResult.profile and scan_measurement, on a corridor 2 m wide whose end wall lies 8 m
+    ahead: the end fixes the position along it, weakly. A guess 5 cm ahead with a 1 cm prior
+    holds the match near the guess (noiseless: 3.4 cm ahead); the profile's mean takes it
+    back to where the scan alone puts it: the truth within 1 cm for a noiseless scan
+    (measured 0.30 cm), and within 3 of the profile's sigmas for each of six noise draws
+    (measured at most 1.7; mean square 0.85 sigma^2: the sigma is what the scan knows)."""
+    from rotornav.world.world import World
+
+    end = World(np.array([[-50, -1, 8, -1], [-50, 1, 8, 1], [8, -1, 8, 1]], dtype=float))
+    truth, guess = Pose2(0.0, 0.0, 0.0), Pose2(0.05, 0.0, 0.0)
+    slam = _mapped(end, truth)
+    for seed in (None, 0, 1, 2, 3, 4, 5):
+        scan = LASER.scan(end, truth, None if seed is None else np.random.default_rng(seed))
+        r = ScanMatcher().match(scan, guess, slam.grid, guess_cov=1e-4 * np.eye(2))
+        w, mean, var = r.profile
+        assert abs(w[0]) > 0.99  # the weakest direction is along the corridor
+        pose, information = r.scan_measurement(500.0)
+        assert pose.y == pytest.approx(r.pose.y + mean * w[1], abs=1e-12) and pose.psi == r.pose.psi
+        if seed is None:
+            assert r.pose.x - truth.x > 0.03 and abs(pose.x - truth.x) < 0.01
+        else:
+            assert abs(pose.x - truth.x) < 3 * math.sqrt(var)
+        # Along the corridor the information is at most one over the profile's variance.
+        assert w @ information @ w <= 1.0 / var * (1 + 1e-9)
+    # With no end in the laser's reach the scan knows little along a corridor: the profile
+    # spreads over several centimetres (measured 3.5 to 10 cm); in an office room it is as
+    # narrow as its 2 cm lattice allows (one step's uniform spread: 0.58 cm).
+    open_corridor = World(np.array([[-50, -1, 50, -1], [-50, 1, 50, 1]], dtype=float))
+    turned = Pose2(0.0, 0.0, 0.3)
+    slam = _mapped(open_corridor, turned)
+    for seed in range(3):
+        scan = LASER.scan(open_corridor, turned, np.random.default_rng(seed))
+        r = ScanMatcher().match(scan, Pose2(0.05 * math.cos(0.3), 0.05 * math.sin(0.3), 0.3), slam.grid, guess_cov=1e-4 * np.eye(2))
+        assert math.sqrt(r.profile[2]) > 0.03
+    world, truth, grid = scene
+    room = ScanMatcher().match(LASER.scan(world, truth, np.random.default_rng(0)),
+                               Pose2(truth.x + 0.02, truth.y + 0.01, truth.psi), grid, guess_cov=1e-4 * np.eye(2))
+    assert math.sqrt(room.profile[2]) < 0.007
+    assert ScanMatcher().match(scan, turned, slam.grid).profile is None  # no prior, no profile
+    with pytest.raises(ValueError, match="prior"):
+        ScanMatcher().match(scan, turned, slam.grid).scan_measurement(500.0)
+
+
+def test_scan_measurement_against_a_hand_computation():
+    """scan_measurement on a made-up result: the Hessian diag(4, 100) per m^2 with 500 points
+    is the information diag(2000, 50000); a profile along x with variance 1e-3 m^2 (so at most
+    1000 along x) and a mean of -2 cm moves the pose 2 cm back along x, and caps the
+    information there; a profile whose variance allows more than the curvature leaves it."""
+    from rotornav.slam.matcher import MatchResult
+
+    def made(var):
+        return MatchResult(Pose2(1.0, 2.0, 0.5), 0.5, 0.01, 0.5, 900, 850, 1000, 100, 2, 0.8,
+                           np.diag([4.0, 100.0]), np.eye(2), (np.array([1.0, 0.0]), -0.02, var))
+    pose, information = made(1e-3).scan_measurement(500.0)
+    assert (pose.x, pose.y, pose.psi) == pytest.approx((0.98, 2.0, 0.5), abs=1e-12)
+    assert information == pytest.approx(np.diag([1000.0, 50000.0]), abs=1e-9)
+    _, information = made(1e-4).scan_measurement(500.0)  # 1 / var = 10000 > 2000: the curvature stands
+    assert information == pytest.approx(np.diag([2000.0, 50000.0]), abs=1e-9)

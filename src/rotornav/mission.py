@@ -147,8 +147,8 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
         if m.position_filter == "kalman" else None
     est = OnboardEstimate(ivs.helicopter, sim.state, cs.substeps, m.velocity_gain, kalman)  # the start is known
 
-    def fuse_match(match) -> Pose2:  # the scan's information about the position: the objective's curvature, per point
-        return est.correct_kalman(match.pose, settings.slam.matcher.prior_points * match.scan_hessian)
+    def fuse_match(match) -> Pose2:  # what the scan alone says of the position, fused with the prediction
+        return est.correct_kalman(*match.scan_measurement(settings.slam.matcher.prior_points))
     slam = Slam(settings.slam, settings.grid)
     planner = PathPlanner(settings.planner, radius + m.safety_margin_m)
     try:

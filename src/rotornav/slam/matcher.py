@@ -30,6 +30,7 @@ class MatchResult:
     coarse_score: float    # mean likelihood at the coarse start's best pose; -1 when not run
     scan_hessian: np.ndarray | None = None  # with a prior: the objective's 2 x 2 Hessian in x, y at the estimate, per m^2
     prior_hessian: np.ndarray | None = None  # ... and the prior's, in the same units
+    profile: tuple[np.ndarray, float, float] | None = None  # with a prior and profile_half_m: the weakest direction (unit, global), the likelihood's mean offset along it (m) and variance (m^2)
 
     def scan_share(self) -> np.ndarray | None:
         """With a prior: the 2 x 2 share of the estimate's move from the guess that the scan
@@ -41,6 +42,28 @@ class MatchResult:
         w, v = np.linalg.eigh(0.5 * (self.scan_hessian + self.scan_hessian.T))
         hs = (v * np.maximum(w, 0.0)) @ v.T
         return hs @ np.linalg.inv(hs + self.prior_hessian)
+
+    def scan_measurement(self, points: float) -> tuple[Pose2, np.ndarray]:
+        """With a prior: what the scan alone says of the position, as a pose and a 2 x 2
+        information (1/m^2, global frame) for a filter that fuses it with the prior's source.
+
+        The information is ``points`` times the objective's Hessian (the objective is a mean
+        over the scan's points, which the map correlates: it counts as ``points`` independent
+        ones). With the likelihood profile (``profile``), along the weakest direction the pose
+        moves to the profile's mean, where the match held by the prior stops at the minimum
+        nearest the guess, and the information there is at most one over the profile's
+        variance: where the objective has several minima along an aisle, its curvature at one
+        of them overstates what the scan knows. Raises without a prior."""
+        if self.scan_hessian is None:
+            raise ValueError("scan_measurement needs a match made with a prior (guess_cov)")
+        information = points * self.scan_hessian
+        pose = self.pose
+        if self.profile is not None:
+            w, mean, var = self.profile
+            along = float(w @ information @ w)
+            information = information + (min(along, 1.0 / var) - along) * np.outer(w, w)
+            pose = Pose2(pose.x + mean * w[0], pose.y + mean * w[1], pose.psi)
+        return pose, information
 
     @property
     def inlier_fraction(self) -> float:
@@ -65,6 +88,7 @@ def core_settings(s: MatcherSettings, threshold: int, max_range_m: float) -> _co
     c.coarse_skip_error, c.coarse_if_moved_m = s.coarse_skip_error, s.coarse_if_moved_m
     c.refine_radius_xy_m, c.refine_radius_psi_rad = s.refine_radius_xy_m, math.radians(s.refine_radius_psi_deg)
     c.coarse_prior_xy, c.coarse_prior_psi = s.coarse_prior_xy, s.coarse_prior_psi / math.radians(1.0) ** 2
+    c.profile_half_m, c.profile_steps, c.profile_points = s.profile_half_m, s.profile_steps, s.prior_points
     return c
 
 
@@ -134,5 +158,8 @@ class ScanMatcher:
         if guess_cov is not None:
             hessians = (np.array([[r.hxx, r.hxy], [r.hxy, r.hyy]]),
                         2.0 * np.array([[c.prior_xx, c.prior_xy], [c.prior_xy, c.prior_yy]]))
+        profile = None
+        if math.isfinite(r.profile_var_m2):
+            profile = (np.array([r.profile_wx, r.profile_wy]), r.profile_mean_m, r.profile_var_m2)
         return MatchResult(Pose2(r.x, r.y, r.psi), r.error, r.inlier_rms_m, r.inlier_error, r.points, r.inliers,
-                           r.valid_points, r.iterations, r.passes, r.coarse_score, *hessians)
+                           r.valid_points, r.iterations, r.passes, r.coarse_score, *hessians, profile)
