@@ -122,7 +122,7 @@ class MatcherSettings(_Settings):
     coarse_refresh_m: float = Field(2.0, gt=0, le=100, description="rebuild the coarse start's likelihood field when the guess is this far from where it was built, m")
     coarse_refresh_hits: int = Field(20000, ge=1, description="... or when this many hits were added to the grid since")
     profile_half_m: float = Field(0.3, ge=0, le=5, description="> 0, with a prior: the scan objective is also taken at profile_steps positions within this of the estimate, along the direction the scan fixes worst, and weighed as a likelihood (exp(-prior_points x its rise)); that likelihood's mean and variance say what the scan alone puts the pose at along that direction, where along an aisle the objective has more than one minimum and the match stays in the one nearest the guess (MatchResult.scan_measurement, the mission's Kalman filter: over 300 paired missions, the 51 with noise seeds 0 to 5, RMS 0.92 +- 0.03 of its value without, largest errors 0.94 +- 0.03); m; 0: none")
-    profile_steps: int = Field(31, ge=2, le=201, description="... at this many positions, evenly spaced (61: RMS 0.93 +- 0.03, at a tenth lower real-time factor)")
+    profile_steps: int = Field(31, ge=2, le=201, description="... at this many positions, evenly spaced (61: RMS 0.93 +- 0.03 over the same 300, at a real-time factor of 27 against 30)")
     prior_points: float = Field(500.0, gt=0, le=1e6, description="with a guess covariance P (Slam.update's guess_cov: the mission's prediction), the search minimises the objective plus d' inv(P) d / (2 prior_points) for a position d away from the guess: the objective, a mean over about 1000 points whose errors the map correlates, counts as this many independent ones")
 
 
