@@ -24,8 +24,11 @@ struct Objective {
   double inlier_u = 0.0;   // sum of inlier errors in sigmas
 };
 
-// atan2 to about 1e-5 rad (a 7th-order minimax polynomial on [0, 1]), a third of the cost of
-// std::atan2; the error is 0.2 % of a 0.25 deg beam spacing.
+// atan2 to 2e-4 rad (a 7th-order polynomial on [0, 1]; largest near the diagonals), a third
+// of the cost of std::atan2. That is 5 % of a 0.25 deg beam spacing, but it swings with the
+// bearing and averages out over a scan: against maps built at the true poses of the office
+// lap, matches leaned -0.008 deg with it and -0.006 deg with an atan good to 1e-8 rad
+// (noiseless scans: +0.0085 and +0.0081), within their standard errors of 0.002.
 // Written with selects, not branches, so that a loop over points vectorises.
 inline double fast_atan2(double y, double x) {
   const double ax = std::abs(x), ay = std::abs(y);
