@@ -99,6 +99,9 @@ void HitGrid::set_free_space(double free_ratio, double margin_m, double margin_r
   free_margin_m_ = margin_m;
   free_margin_rel_ = margin_rel;
   free_min_incidence_rad_ = min_incidence_rad;
+  for (auto& t : tiles_)  // the cells already seen, read with the new ratio
+    if (t)
+      for (int k = 0; k < kTile * kTile; ++k) t->m[k] = readable(t->c[k], t->p[k]);
 }
 
 void HitGrid::set_join(int points, double max_step_rel, double max_step_m) {
@@ -114,8 +117,10 @@ void HitGrid::add_hits(std::int64_t ix, std::int64_t iy, std::uint32_t n) {
   hits_added_ += n;
   const std::int64_t tx = floor_div(ix, kTile), ty = floor_div(iy, kTile);
   Tile& t = tile_for_write(tx, ty);
-  std::uint16_t& c = t.c[(iy - ty * kTile) * kTile + (ix - tx * kTile)];
+  const std::int64_t k = (iy - ty * kTile) * kTile + (ix - tx * kTile);
+  std::uint16_t& c = t.c[k];
   c = static_cast<std::uint16_t>(std::min<std::uint32_t>(kMaxCount, c + n));
+  t.m[k] = readable(c, t.p[k]);
   t.max = std::max(t.max, c);
   if (!any_hit_) {
     min_ix_ = max_ix_ = ix;
@@ -239,9 +244,10 @@ void HitGrid::cross(double ox, double oy, double dx, double dy, double t_free) {
   // Only allocated tiles: crossings elsewhere change nothing the map reads. The walk is
   // const; the tiles it hands out are this grid's own.
   walk(ox, oy, dx, dy, t_free, no_limit, [](const Tile&) { return true; },
-       [](const Tile& t, int k, std::int64_t, std::int64_t, double) {
-         std::uint16_t& p = const_cast<Tile&>(t).p[k];
-         p = p < kMaxCount ? static_cast<std::uint16_t>(p + 1) : p;
+       [this](const Tile& t, int k, std::int64_t, std::int64_t, double) {
+         Tile& w = const_cast<Tile&>(t);
+         w.p[k] = w.p[k] < kMaxCount ? static_cast<std::uint16_t>(w.p[k] + 1) : w.p[k];
+         w.m[k] = readable(w.c[k], w.p[k]);
          return true;
        });
 }

@@ -123,12 +123,14 @@ class HitGrid {
   struct Tile {
     std::uint16_t c[kTile * kTile] = {};
     std::uint16_t p[kTile * kTile] = {};  // beams that crossed the cell (with free_ratio > 0)
+    std::uint16_t m[kTile * kTile] = {};  // the count as the map reads it (readable(c, p)), kept so that rays read one array
     std::uint16_t max = 0;  // the largest count in the tile: lets rays skip whole tiles
   };
-  // The count of cell k of tile t as the map reads it: 0 where crossings outweigh the hits.
-  std::uint16_t hits(const Tile& t, int k) const {
-    return free_ratio_ > 0.0 && t.c[k] <= free_ratio_ * t.p[k] ? 0 : t.c[k];
+  // A cell's count as the map reads it: 0 where crossings outweigh the hits.
+  std::uint16_t readable(std::uint16_t c, std::uint16_t p) const {
+    return free_ratio_ > 0.0 && c <= free_ratio_ * p ? 0 : c;
   }
+  std::uint16_t hits(const Tile& t, int k) const { return t.m[k]; }
   // Counts the cells a beam from (ox, oy) along (dx, dy) crosses up to t_free (m), in
   // allocated tiles only.
   void cross(double ox, double oy, double dx, double dy, double t_free);
