@@ -16,6 +16,7 @@
 #include "heli.hpp"
 #include "match.hpp"
 #include "raycast.hpp"
+#include "surface.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -125,6 +126,39 @@ NB_MODULE(_core, m) {
           return arr;
         },
         "segments"_a, "x0"_a, "y0"_a, "res"_a, "rows"_a, "cols"_a);
+
+  nb::class_<SurfaceMap>(m, "SurfaceMap")
+      .def(nb::init<double, double, double, double>(), "block_m"_a, "noise_m"_a, "noise_rel"_a, "window_m"_a)
+      .def("integrate",
+           [](SurfaceMap& g, double x, double y, double psi, double angle_min, double increment,
+              In<double, nb::ndim<1>> ranges, double range_min, double range_max) {
+             nb::gil_scoped_release release;
+             g.integrate(x, y, psi, angle_min, increment, ranges.data(), ranges.shape(0), range_min, range_max);
+           },
+           "x"_a, "y"_a, "psi"_a, "angle_min"_a, "increment"_a, "ranges"_a, "range_min"_a, "range_max"_a)
+      .def("fit",
+           [](const SurfaceMap& g, double qx, double qy, double radius_m) {
+             const SurfaceFit f = g.fit(qx, qy, radius_m);
+             return nb::make_tuple(f.mx, f.my, f.nx, f.ny, f.hits, f.ratio);
+           },
+           "qx"_a, "qy"_a, "radius_m"_a)
+      .def("refine_heading",
+           [](const SurfaceMap& g, double x, double y, double psi, double angle_min, double increment,
+              In<double, nb::ndim<1>> ranges, double range_min, double range_max, double sigma_m, double sigma_rel,
+              double surface_sigma_m, double gate, int steps, double radius_min_m, double radius_sigmas,
+              double max_ratio, double min_hits, int min_points) {
+             HeadingRefinement h;
+             {
+               nb::gil_scoped_release release;
+               h = g.refine_heading(x, y, psi, angle_min, increment, ranges.data(), ranges.shape(0), range_min, range_max,
+                                    sigma_m, sigma_rel, surface_sigma_m, gate, steps, radius_min_m, radius_sigmas,
+                                    max_ratio, min_hits, min_points);
+             }
+             return nb::make_tuple(h.psi, h.points);
+           },
+           "x"_a, "y"_a, "psi"_a, "angle_min"_a, "increment"_a, "ranges"_a, "range_min"_a, "range_max"_a,
+           "sigma_m"_a, "sigma_rel"_a, "surface_sigma_m"_a, "gate"_a, "steps"_a, "radius_min_m"_a,
+           "radius_sigmas"_a, "max_ratio"_a, "min_hits"_a, "min_points"_a);
 
   nb::class_<HitGrid>(m, "HitGrid")
       .def(nb::init<double>(), "cell_m"_a)

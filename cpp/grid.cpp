@@ -1,6 +1,7 @@
 #include "grid.hpp"
 
 #include "ray.hpp"
+#include "tiles.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,11 +14,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMaxWindow = 1.0;  // m: deeper windows would reach other walls and cost time
-
-inline std::int64_t floor_div(std::int64_t a, std::int64_t b) {
-  const std::int64_t q = a / b;
-  return (a % b != 0 && ((a < 0) != (b < 0))) ? q - 1 : q;
-}
 
 inline std::int64_t cell_of(double v, double cell) {
   return static_cast<std::int64_t>(std::floor(v / cell));
@@ -49,33 +45,7 @@ const HitGrid::Tile* HitGrid::tile(std::int64_t tx, std::int64_t ty) const {
   return tiles_[static_cast<std::size_t>(j * tnx_ + i)].get();
 }
 
-void HitGrid::grow_to(std::int64_t tx, std::int64_t ty) {
-  if (tnx_ == 0) {
-    // First hit: a table of 8 x 8 tiles around it.
-    tx0_ = tx - 4;
-    ty0_ = ty - 4;
-    tnx_ = tny_ = 8;
-    tiles_.resize(64);
-    return;
-  }
-  // Grow by at least half the current size on the side that overflows: amortised O(1).
-  std::int64_t nx0 = tx0_, ny0 = ty0_, nx1 = tx0_ + tnx_, ny1 = ty0_ + tny_;
-  if (tx < nx0) nx0 = std::min(tx, nx0 - std::max<std::int64_t>(4, tnx_ / 2));
-  if (tx >= nx1) nx1 = std::max(tx + 1, nx1 + std::max<std::int64_t>(4, tnx_ / 2));
-  if (ty < ny0) ny0 = std::min(ty, ny0 - std::max<std::int64_t>(4, tny_ / 2));
-  if (ty >= ny1) ny1 = std::max(ty + 1, ny1 + std::max<std::int64_t>(4, tny_ / 2));
-  const std::int64_t mx = nx1 - nx0, my = ny1 - ny0;
-  std::vector<std::unique_ptr<Tile>> fresh(static_cast<std::size_t>(mx * my));
-  for (std::int64_t j = 0; j < tny_; ++j)
-    for (std::int64_t i = 0; i < tnx_; ++i)
-      fresh[static_cast<std::size_t>((j + ty0_ - ny0) * mx + (i + tx0_ - nx0))] =
-          std::move(tiles_[static_cast<std::size_t>(j * tnx_ + i)]);
-  tiles_ = std::move(fresh);
-  tx0_ = nx0;
-  ty0_ = ny0;
-  tnx_ = mx;
-  tny_ = my;
-}
+void HitGrid::grow_to(std::int64_t tx, std::int64_t ty) { grow_tile_table(tiles_, tx0_, ty0_, tnx_, tny_, tx, ty); }
 
 HitGrid::Tile& HitGrid::tile_for_write(std::int64_t tx, std::int64_t ty) {
   if (tx < tx0_ || ty < ty0_ || tx >= tx0_ + tnx_ || ty >= ty0_ + tny_ || tnx_ == 0) grow_to(tx, ty);

@@ -8,7 +8,7 @@ import pytest
 
 from rotornav import LaserRangeFinder, LaserScan, OccupancyGrid, Pose2, wrap_angle
 from rotornav.bench import lap_guess, lap_poses, slam_flight
-from rotornav.config import MatcherSettings, SlamSettings
+from rotornav.config import GridSettings, MatcherSettings, SlamSettings
 from rotornav.slam.matcher import ScanMatcher
 from rotornav.slam.slam import Slam
 from rotornav.world import generate
@@ -169,13 +169,16 @@ def _office_lap(slam: Slam, scans: int, seed: int | None, preflight: int = 0) ->
     return poses
 
 
-def _map_heading_bias(anchor_scans: int, preflight: int = 0) -> float:
+def _map_heading_bias(anchor_scans: int, preflight: int = 0, surface_steps: int = 0) -> float:
     """The heading the map was built with, as the mean heading error of scans 161 to 180 of the
     office lap (after the re-anchoring at 160), RMS over noise seeds 0..5, against the truth,
-    deg; the ``preflight`` scans at rest join the anchoring."""
+    deg; the ``preflight`` scans at rest join the anchoring. ``surface_steps``: the matcher's
+    heading refinement (off by default here, to see what the anchoring does alone)."""
     biases = []
     for seed in range(6):
-        slam = Slam(SlamSettings(anchor_scans=anchor_scans, anchor_rest_scans=preflight > 0))
+        matcher = MatcherSettings(surface_heading_steps=surface_steps)
+        slam = Slam(SlamSettings(anchor_scans=anchor_scans, anchor_rest_scans=preflight > 0, matcher=matcher),
+                    GridSettings(surface_block_m=0.04 if surface_steps else 0.0))
         poses = _office_lap(slam, 181, seed, preflight)
         assert len(slam.anchor_corrections) == (5 if anchor_scans else 0)  # at 10, 20, 40, 80, 160
         biases.append(np.mean([math.degrees(p.between(e.pose).psi) for p, e in zip(poses[161:], slam.estimates[161:])]))
@@ -187,6 +190,14 @@ def test_anchoring_holds_the_map_heading_to_the_start_pose():
     # the map 0.43 deg off). The bounds leave room for the noise of six draws.
     with_anchor, without = _map_heading_bias(160), _map_heading_bias(0)
     assert with_anchor < 0.12 and with_anchor < 0.6 * without
+
+
+def test_surface_heading_holds_the_map_heading_without_anchoring():
+    # The heading refined on the map's surfaces keeps the map's heading by itself: measured
+    # 0.063 deg RMS without anchoring (0.203 with the search alone, above), 0.066 with it.
+    assert _map_heading_bias(0, surface_steps=2) < 0.1
+    with pytest.raises(ValueError, match="surface_block_m"):
+        Slam(SlamSettings(matcher=MatcherSettings(surface_heading_steps=2)), GridSettings(surface_block_m=0.0))
 
 
 def test_scans_at_rest_make_the_anchoring_hold_the_heading_better():

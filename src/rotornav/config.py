@@ -79,6 +79,10 @@ class GridSettings(_Settings):
     join_points: int = Field(0, ge=0, le=64, description="> 0: between two consecutive returns of one surface, this many more hits at bearings evenly between theirs and ranges interpolated: a wall seen through sparse beams (1 deg apart at 20 m: 35 cm) is drawn whole, not as dots a virtual ray passes between (the recorded-log preset: 3); 0: one hit per return, as in the paper")
     join_max_step_rel: float = Field(0.05, ge=0, le=10, description="two consecutive returns are one surface when their ranges differ by at most this fraction of the nearer ...")
     join_max_step_m: float = Field(0.05, ge=0, le=10, description="... plus this, m")
+    surface_block_m: float = Field(0.0, ge=0, le=1, description="> 0 (0.04 with matcher.surface_heading_steps 2 is the measured choice): the grid also keeps straight-surface evidence, in blocks of this side and 2, 4, 8 and 16 times it, for the matcher's surface_heading_steps: each hit's neighbourhood of returns of its surface along its own scan, with its scatter less what the range noise gives it (errors in variables), so that a surface drawn from one place does not lean towards the beams that drew it; m; 0: none")
+    surface_noise_m: float = Field(0.0, ge=0, le=1, description="the range noise taken out of each neighbourhood, one sigma: a constant part, m ...")
+    surface_noise_rel: float = Field(0.015, ge=0, le=0.5, description="... plus this fraction of the range (the simulated laser's 1.5 %; its noise has no constant part)")
+    surface_window_m: float = Field(0.3, gt=0, le=5, description="a neighbourhood spans about this across the beams (range times bearing), m; it ends where two consecutive ranges part by more than 5 cm + 5 sigmas")
 
 
 class MatcherSettings(_Settings):
@@ -124,6 +128,12 @@ class MatcherSettings(_Settings):
     profile_half_m: float = Field(0.3, ge=0, le=5, description="> 0, with a prior: the scan objective is also taken at profile_steps positions within this of the estimate, along the direction the scan fixes worst, and weighed as a likelihood (exp(-prior_points x its rise)); that likelihood's mean and variance say what the scan alone puts the pose at along that direction, where along an aisle the objective has more than one minimum and the match stays in the one nearest the guess (MatchResult.scan_measurement, the mission's Kalman filter: over 300 paired missions, the 51 with noise seeds 0 to 5, RMS 0.92 +- 0.03 of its value without, largest errors 0.94 +- 0.03); m; 0: none")
     profile_steps: int = Field(31, ge=2, le=201, description="... at this many positions, evenly spaced (61: RMS 0.93 +- 0.03 over the same 300, at a real-time factor of 27 against 30)")
     prior_points: float = Field(500.0, gt=0, le=1e6, description="with a guess covariance P (Slam.update's guess_cov: the mission's prediction), the search minimises the objective plus d' inv(P) d / (2 prior_points) for a position d away from the guess: the objective, a mean over about 1000 points whose errors the map correlates, counts as this many independent ones")
+    surface_heading_steps: int = Field(0, ge=0, le=20, description="> 0 (with grid.surface_block_m): after the search, this many Gauss-Newton steps on the heading alone (the position is the search's), scoring each point's distance to the straight surface the map holds around it: against maps built at the true poses the heading RMS falls from 0.060 to 0.030 deg, over the 102 paired missions to 0.65 times (RMS position 0.97 +- 0.05 times), over 20 simulated flights to 0.71 (position 0.92 +- 0.11); but each update takes 1.28 times as long (the bench's slam_update_ms 7.5 -> 9.7 ms on a machine three times slower than usual), past the 3 ms the issue allows, so 0 (none) is the default")
+    surface_radius_m: float = Field(0.15, gt=0, le=2, description="a point's surface is fitted over the blocks within this of it, m ...")
+    surface_radius_sigmas: float = Field(3.0, ge=0, le=20, description="... or this many of its range sigmas, if more")
+    surface_max_ratio: float = Field(0.05, gt=0, le=1, description="a fit counts as a surface when its scatter across is at most this times its scatter along")
+    surface_min_hits: float = Field(10.0, ge=1, description="... and it holds at least this many hits")
+    surface_sigma_m: float = Field(0.005, gt=0, le=1, description="the surface's own error, added in quadrature to the noise along its normal, m")
 
 
 class SlamSettings(_Settings):
@@ -347,6 +357,9 @@ class Settings(_Settings):
         if abs(ratio - round(ratio)) > 1e-6:
             raise ValueError(f"planner.astar_cell_m ({self.planner.astar_cell_m}) must be a whole multiple of "
                              f"grid.cell_m ({self.grid.cell_m})")
+        if self.slam.matcher.surface_heading_steps > 0 and self.grid.surface_block_m <= 0:
+            raise ValueError(f"slam.matcher.surface_heading_steps ({self.slam.matcher.surface_heading_steps}) reads the "
+                             "grid's surface evidence: set grid.surface_block_m > 0 too, or the steps to 0")
         return self
 
     def to_yaml(self, comments: bool = True) -> str:

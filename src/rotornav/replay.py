@@ -23,13 +23,17 @@ LOG_PRESET = {
     # Three joining hits between consecutive returns of one surface: 1 deg beams leave far
     # walls as dots. Measured with the map restarts: intel 98.5 -> 98.7 % matched, aces
     # 97.3 -> 99.1 % (RPE 4.2 -> 3.6 cm), mit-csail ATE 0.29 -> 0.12 m.
-    "grid": {"cell_m": 0.02, "free_ratio": 0.0, "join_points": 3},
+    # No surface evidence and no heading refinement on it: one-degree beams leave a
+    # neighbourhood a few returns metres apart. With it (its noise set to 1 cm), aces matched
+    # 96.8 % instead of 98.6 % (RPE 3.24 -> 3.66 cm) and mit-csail's ATE went from 0.13 to 9.5 m.
+    "grid": {"cell_m": 0.02, "free_ratio": 0.0, "join_points": 3, "surface_block_m": 0.0},
     "slam": {
         "max_error": 1.5,
         "min_inliers": 30,
         "key_distance_m": 0.0,
         "key_angle_deg": 0.0,
         "matcher": {
+            "surface_heading_steps": 0,
             "sigma_m": 0.03,
             "sigma_rel": 0.0,
             "min_points": 20,

@@ -41,6 +41,9 @@ class OccupancyGrid:
             self._grid.set_free_space(s.free_ratio, s.free_margin_m, s.free_margin_rel, math.radians(s.free_min_incidence_deg))
         if s.join_points > 0:
             self._grid.set_join(s.join_points, s.join_max_step_rel, s.join_max_step_m)
+        self._surfaces = None
+        if s.surface_block_m > 0:
+            self._surfaces = _core.SurfaceMap(s.surface_block_m, s.surface_noise_m, s.surface_noise_rel, s.surface_window_m)
 
     @property
     def cell_m(self) -> float:
@@ -60,10 +63,24 @@ class OccupancyGrid:
         """Adds one hit at the end point of each valid beam of ``scan`` taken at ``pose``
         (global frame), and with ``join_points`` the hits that join consecutive returns of
         one surface. Returns the number of hits added."""
+        if self._surfaces is not None:
+            self._surfaces.integrate(pose.x, pose.y, pose.psi, scan.angle_min, scan.angle_increment,
+                                     scan.ranges, scan.range_min, scan.range_max)
         return self._grid.integrate(
             pose.x, pose.y, pose.psi, scan.angle_min, scan.angle_increment,
             scan.ranges, scan.range_min, scan.range_max,
         )
+
+    def surface_fit(self, x: float, y: float, radius_m: float) -> tuple[float, float, float, float, float, float]:
+        """The straight surface the map holds around (x, y) (global frame, m), from the
+        surface evidence (``surface_block_m`` > 0): the mean (x, y) of the hits in a square
+        about 2 ``radius_m`` wide, the unit normal (nx, ny; either sign), the hits, and the
+        ratio of the noise-free scatter across to that along (0 for a straight surface)."""
+        if self._surfaces is None:
+            raise ValueError("this grid keeps no surface evidence: set grid.surface_block_m > 0")
+        if not radius_m > 0:
+            raise ValueError(f"radius_m must be positive, got {radius_m}")
+        return self._surfaces.fit(float(x), float(y), float(radius_m))
 
     def virtual_scan(self, pose: Pose2, angles_rad, max_range_m: float, threshold: int | None = None,
                      window_m: float = 0.0, window_rel: float = 0.0, recentre: int = 0) -> np.ndarray:
@@ -92,7 +109,8 @@ class OccupancyGrid:
         self._grid.add_hits(*self.cell_of(x, y), int(n))
 
     def merge(self, other: OccupancyGrid) -> None:
-        """Adds every hit of ``other`` (a grid of the same cell size) to this one."""
+        """Adds every hit of ``other`` (a grid of the same cell size) to this one; not its
+        surface evidence (the merged maps are for the map files, which hold hits alone)."""
         if other.cell_m != self.cell_m:
             raise ValueError(f"cannot merge a grid of {other.cell_m} m cells into one of {self.cell_m} m")
         if other.empty:

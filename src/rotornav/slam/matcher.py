@@ -161,5 +161,15 @@ class ScanMatcher:
         profile = None
         if math.isfinite(r.profile_var_m2):
             profile = (np.array([r.profile_wx, r.profile_wy]), r.profile_mean_m, r.profile_var_m2)
-        return MatchResult(Pose2(r.x, r.y, r.psi), r.error, r.inlier_rms_m, r.inlier_error, r.points, r.inliers,
+        psi = r.psi
+        s = self.settings
+        if s.surface_heading_steps > 0 and grid._surfaces is None:
+            raise ValueError("matcher.surface_heading_steps > 0 reads the grid's surface evidence: "
+                             "set grid.surface_block_m > 0 too, or the steps to 0")
+        if s.surface_heading_steps > 0 and math.isfinite(r.error):
+            psi, _ = grid._surfaces.refine_heading(
+                r.x, r.y, r.psi, scan.angle_min, scan.angle_increment, scan.ranges, scan.range_min, scan.range_max,
+                s.sigma_m, s.sigma_rel, s.surface_sigma_m, s.gate, s.surface_heading_steps, s.surface_radius_m,
+                s.surface_radius_sigmas, s.surface_max_ratio, s.surface_min_hits, s.min_points)
+        return MatchResult(Pose2(r.x, r.y, psi), r.error, r.inlier_rms_m, r.inlier_error, r.points, r.inliers,
                            r.valid_points, r.iterations, r.passes, r.coarse_score, *hessians, profile)
