@@ -143,6 +143,9 @@ class ScanMatcher:
         the search minimises the objective plus d' inv(guess_cov) d / (2 prior_points) for a
         position d away from the guess, the objective being a mean over the scan's points
         that counts as ``prior_points`` independent ones."""
+        if self.settings.surface_heading_steps > 0 and grid._surfaces is None:
+            raise ValueError("matcher.surface_heading_steps > 0 reads the grid's surface evidence: "
+                             "set grid.surface_block_m > 0 too, or the steps to 0")
         c = core_settings(self.settings, grid.hit_threshold, scan.range_max)
         if guess_cov is not None:
             cov = np.asarray(guess_cov, dtype=float)
@@ -163,9 +166,6 @@ class ScanMatcher:
             profile = (np.array([r.profile_wx, r.profile_wy]), r.profile_mean_m, r.profile_var_m2)
         psi = r.psi
         s = self.settings
-        if s.surface_heading_steps > 0 and grid._surfaces is None:
-            raise ValueError("matcher.surface_heading_steps > 0 reads the grid's surface evidence: "
-                             "set grid.surface_block_m > 0 too, or the steps to 0")
         if s.surface_heading_steps > 0 and math.isfinite(r.error):
             psi, _ = grid._surfaces.refine_heading(
                 r.x, r.y, r.psi, scan.angle_min, scan.angle_increment, scan.ranges, scan.range_min, scan.range_max,
