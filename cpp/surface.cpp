@@ -31,15 +31,6 @@ SurfaceMap::Level& SurfaceMap::Level::operator=(const Level& o) {
   return *this;
 }
 
-const SurfaceMap::Block* SurfaceMap::Level::block(std::int64_t bx, std::int64_t by) const {
-  const std::int64_t tx = floor_div(bx, kSide), ty = floor_div(by, kSide);
-  const std::int64_t i = tx - tx0_, j = ty - ty0_;
-  if (i < 0 || j < 0 || i >= tnx_ || j >= tny_) return nullptr;
-  const Tile* t = tiles_[static_cast<std::size_t>(j * tnx_ + i)].get();
-  if (t == nullptr) return nullptr;
-  return &t->b[(by - ty * kSide) * kSide + (bx - tx * kSide)];
-}
-
 void SurfaceMap::Level::grow_to(std::int64_t tx, std::int64_t ty) { grow_tile_table(tiles_, tx0_, ty0_, tnx_, tny_, tx, ty); }
 
 SurfaceMap::Block& SurfaceMap::Level::block_for_write(std::int64_t bx, std::int64_t by) {

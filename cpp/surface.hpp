@@ -71,7 +71,6 @@ class SurfaceMap {
     Level(const Level& other);
     Level& operator=(const Level& other);
     double block_m() const { return block_; }
-    const Block* block(std::int64_t bx, std::int64_t by) const;
     Block& block_for_write(std::int64_t bx, std::int64_t by);
     // Calls fn(bx, block) for the allocated blocks bx0..bx1 of row by, tile by tile.
     template <class Fn>
@@ -99,8 +98,8 @@ class SurfaceMap {
     std::int64_t tx0_ = 0, ty0_ = 0, tnx_ = 0, tny_ = 0;
     std::vector<std::unique_ptr<Tile>> tiles_;
   };
-  // Blocks of block_m, 4 and 16 times that: a fit reads the finest level on which its window
-  // spans at most kMaxSpan blocks, so that far points' wide windows cost no more than near ones'.
+  // Blocks of block_m and 2, 4, 8 and 16 times that: a fit reads the finest level on which its
+  // window spans at most kMaxSpan blocks, so that far points' wide windows cost no more than near ones'.
   static constexpr int kLevels = 5, kLevelFactor = 2, kMaxSpan = 5;
   // A fit's window: the blocks within k of block (bx, by) of a level, either way.
   struct Window {
