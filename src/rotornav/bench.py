@@ -15,7 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rotornav.config import PlannerSettings, Settings, SlamSettings
+from rotornav.config import GridSettings, PlannerSettings, Settings, SlamSettings
 from rotornav.control.inverse_simulation import InverseSimulation
 from rotornav.geometry import Pose2
 from rotornav.planning.astar import NoPathError, astar
@@ -75,17 +75,31 @@ def _time_calls(fn: Callable[[int], object], runs: int) -> dict:
             "p90": float(np.percentile(t, 90)), "runs": runs}
 
 
-def _scene():
-    """The office world, a Hokuyo, a lap around the world and the grid mapped along it."""
+def _scene(grid_settings: GridSettings | None = None):
+    """The office world, a Hokuyo, a lap around the world and the grid (``grid_settings``,
+    default: the defaults) mapped along it."""
     world = generate("office", 0)
     laser = LaserRangeFinder()
     poses = lap_poses(world)
     rng = np.random.default_rng(0)
     scans = [laser.scan(world, p, rng) for p in poses]
-    grid = OccupancyGrid()
+    return world, laser, poses, scans, _mapped(scans, poses, grid_settings)
+
+
+def _mapped(scans, poses, grid_settings: GridSettings | None = None) -> OccupancyGrid:
+    """A grid with every scan of the lap added at its true pose."""
+    grid = OccupancyGrid(grid_settings)
     for scan, pose in zip(scans, poses):
         grid.integrate(scan, pose)
-    return world, laser, poses, scans, grid
+    return grid
+
+
+def _slam_inputs(world, laser, poses, rng: np.random.Generator):
+    """The SLAM figure's inputs: a fresh scan at each lap pose, and the guesses' offsets from
+    the truth (up to 0.07 m per axis and 2 deg)."""
+    offsets = [Pose2(*rng.uniform(-0.07, 0.07, 2), np.radians(rng.uniform(-2, 2))) for _ in poses]
+    fresh = [laser.scan(world, p, rng) for p in poses]
+    return fresh, offsets
 
 
 def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str], None] | None = None) -> dict:
@@ -98,8 +112,7 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
     # SLAM on the lap's map: a fresh scan at each pose, guessed up to 0.1 m and 2 deg off.
     slam = Slam()
     slam.grid = grid
-    offsets = [Pose2(*rng.uniform(-0.07, 0.07, 2), np.radians(rng.uniform(-2, 2))) for _ in range(n)]
-    fresh = [laser.scan(world, p, rng) for p in poses]
+    fresh, offsets = _slam_inputs(world, laser, poses, rng)
     maze60 = []
     while len(maze60) < 20:  # solvable random 60 x 60 grids
         b = rng.random((60, 60)) < 0.25
@@ -174,6 +187,47 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
     }
 
 
+def compare_slam_update(other: Settings, runs: int = 500, base: Settings | None = None,
+                        progress: Callable[[str], None] | None = None) -> dict:
+    """``slam_update_ms`` with ``base`` (default: the defaults) and with ``other``'s SLAM and
+    grid settings, timed in alternation on the same scans and guesses (each side on its own
+    grid of the lap, updated by its own matches), so that a machine whose speed drifts
+    slows both alike. Returns both medians, their ratio (other over base) and the median of
+    the paired differences, ms."""
+    if runs < 1:
+        raise ValueError(f"runs must be at least 1, got {runs}")
+    base = base if base is not None else Settings()
+    if progress:
+        progress("mapping the lap twice")
+    world, laser, poses, scans, grid_a = _scene(base.grid)
+    sides = []
+    for settings, grid in ((base, grid_a), (other, _mapped(scans, poses, other.grid))):
+        slam = Slam(settings.slam, settings.grid)
+        slam.grid = grid
+        sides.append(slam)
+    fresh, offsets = _slam_inputs(world, laser, poses, np.random.default_rng(1))
+    n = len(poses)
+    times = np.empty((runs, 2))
+    if progress:
+        progress(f"timing slam_update_ms, {runs} runs each side in turn")
+    for i in range(-1, runs):  # i = -1: the warm-up of both
+        k = max(i, 0) % n
+        for side in ((0, 1) if i % 2 == 0 else (1, 0)):  # who goes first alternates
+            t0 = time.perf_counter_ns()
+            sides[side].update(fresh[k], poses[k].compose(offsets[k]))
+            if i >= 0:
+                times[i, side] = (time.perf_counter_ns() - t0) / 1e6
+    med = np.median(times, axis=0)
+    return {
+        "machine": machine(),
+        "runs": runs,
+        "base_ms": round(float(med[0]), 5),
+        "other_ms": round(float(med[1]), 5),
+        "ratio": round(float(med[1] / med[0]), 4),
+        "paired_difference_ms": round(float(np.median(times[:, 1] - times[:, 0])), 5),
+    }
+
+
 def format_table(result: dict) -> str:
     """The figures as a small text table."""
     lines = [f"{'figure':<22}{'median':>10}{'p10':>10}{'p90':>10}{'runs':>7}"]
@@ -231,4 +285,4 @@ def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0, settings:
     }
 
 
-__all__ = ["format_table", "lap_guess", "lap_poses", "machine", "run", "slam_flight"]
+__all__ = ["compare_slam_update", "format_table", "lap_guess", "lap_poses", "machine", "run", "slam_flight"]

@@ -633,15 +633,31 @@ def bench(
     json_path: Optional[Path] = typer.Option(None, "--json", help="Also write the figures as JSON to this file."),
     runs: int = typer.Option(500, "--runs", min=1, help="Timed calls per figure (the median is reported)."),
     only: Optional[list[str]] = typer.Option(None, "--only", help="Run only this figure (repeatable)."),
+    against: Optional[Path] = typer.Option(
+        None, "--against", help="Instead, time slam_update_ms with the defaults and with this YAML settings file's "
+        "slam and grid settings, in turn on the same scans (a machine whose speed drifts slows both alike)."),
 ) -> None:
     """Time the hot paths (laser, grid, SLAM, A*, field, inverse simulation, helicopter): medians in ms."""
     from rotornav import bench as benchmarks
 
-    try:
-        result = benchmarks.run(runs, only, progress=lambda name: typer.echo(f"timing {name} ...", err=True))
-    except ValueError as error:
-        _fail(str(error))
-    typer.echo(benchmarks.format_table(result))
+    progress = lambda name: typer.echo(f"{name} ...", err=True)  # noqa: E731
+    if against is not None:
+        if only:
+            _fail("--against times slam_update_ms alone: leave out --only")
+        try:
+            other = load_settings(against)
+        except ConfigError as error:
+            _fail(str(error))
+        result = benchmarks.compare_slam_update(other, runs, progress=progress)
+        typer.echo(f"slam_update_ms   defaults {result['base_ms']:.4f}   {against.name} {result['other_ms']:.4f}   "
+                   f"ratio {result['ratio']:.3f}   paired difference {result['paired_difference_ms']:+.4f} ms "
+                   f"({runs} runs each)")
+    else:
+        try:
+            result = benchmarks.run(runs, only, progress=lambda name: progress(f"timing {name}"))
+        except ValueError as error:
+            _fail(str(error))
+        typer.echo(benchmarks.format_table(result))
     text = json.dumps(result, indent=2)
     if json_path is not None:
         write_text_atomic(json_path, text + "\n")
