@@ -106,20 +106,21 @@ def test_bench_writes_json(tmp_path):
 
 
 def test_bench_against_times_both_settings_in_turn(tmp_path):
-    # The other side runs with the file's grid and SLAM settings: the surface refinement
-    # reads the grid's surface evidence and fails without it, so a grid left at the
-    # defaults would stop this run.
-    other = tmp_path / "surfaces.yaml"
-    other.write_text("grid:\n  surface_block_m: 0.04\nslam:\n  matcher:\n    surface_heading_steps: 2\n")
+    # Each side runs on a grid built with its own settings: the file's coarser cells and no
+    # surface evidence (the defaults keep it) are read back from the grid that was timed.
+    other = tmp_path / "plain.yaml"
+    other.write_text("grid:\n  cell_m: 0.02\n  surface_block_m: 0.0\nslam:\n  matcher:\n    surface_heading_steps: 0\n")
     path = tmp_path / "ab.json"
     r = runner.invoke(app, ["bench", "--against", str(other), "--runs", "4", "--json", str(path)])
     assert r.exit_code == 0, r.output
     result = json.loads(path.read_text())
     assert result["runs"] == 4 and result["base_ms"] > 0 and result["other_ms"] > 0
     assert result["ratio"] == pytest.approx(result["other_ms"] / result["base_ms"], rel=1e-3)
-    assert "surfaces.yaml" in r.output
+    assert (result["other_grid"]["cell_m"], result["other_grid"]["surface_block_m"]) == (0.02, 0.0)
+    assert (result["base_grid"]["cell_m"], result["base_grid"]["surface_block_m"]) == (0.01, 0.04)
+    assert "plain.yaml" in r.output
     # Settings that cannot run are refused before any timing, with the reason.
-    other.write_text("slam:\n  matcher:\n    surface_heading_steps: 2\n")
+    other.write_text("grid:\n  surface_block_m: 0.0\n")
     r = runner.invoke(app, ["bench", "--against", str(other)])
     assert r.exit_code == 2 and "surface_block_m" in r.output
     r = runner.invoke(app, ["bench", "--against", str(other), "--only", "slam_update_ms"])

@@ -135,10 +135,14 @@ def test_matcher_refines_the_heading_only_with_surfaces():
         grid.integrate(LASER.scan(world, truth, rng), truth)
     scan = LASER.scan(world, truth, rng)
     guess = Pose2(truth.x + 0.1, truth.y - 0.1, truth.psi + math.radians(3))
-    plain = ScanMatcher(MatcherSettings()).match(scan, guess, grid)  # the default: no refinement
-    refined = ScanMatcher(MatcherSettings(surface_heading_steps=3)).match(scan, guess, grid)
+    plain = ScanMatcher(MatcherSettings(surface_heading_steps=0)).match(scan, guess, grid)  # the search alone
+    refined = ScanMatcher(MatcherSettings(surface_heading_steps=3, surface_heading_weight=1.0)).match(scan, guess, grid)
     assert (refined.pose.x, refined.pose.y) == (plain.pose.x, plain.pose.y)
     assert abs(math.degrees(refined.pose.psi - plain.pose.psi)) < 0.2
     assert abs(math.degrees(truth.between(refined.pose).psi)) < 0.05
+    # A share of the way: the heading lies that share from the search's to the refined one.
+    half = ScanMatcher(MatcherSettings(surface_heading_steps=3, surface_heading_weight=0.5)).match(scan, guess, grid)
+    assert half.pose.psi == pytest.approx(0.5 * (plain.pose.psi + refined.pose.psi), abs=1e-12)
+    assert (half.pose.x, half.pose.y) == (plain.pose.x, plain.pose.y)
     with pytest.raises(ValueError, match="surface_block_m"):
         ScanMatcher(MatcherSettings(surface_heading_steps=3)).match(scan, guess, OccupancyGrid(GridSettings(surface_block_m=0.0)))

@@ -225,6 +225,9 @@ def compare_slam_update(other: Settings, runs: int = 500, base: Settings | None 
         "other_ms": round(float(med[1]), 5),
         "ratio": round(float(med[1] / med[0]), 4),
         "paired_difference_ms": round(float(np.median(times[:, 1] - times[:, 0])), 5),
+        # What each side's grid was built with, read back from the grids timed.
+        "base_grid": sides[0].grid.settings.model_dump(),
+        "other_grid": sides[1].grid.settings.model_dump(),
     }
 
 

@@ -167,9 +167,10 @@ class ScanMatcher:
         psi = r.psi
         s = self.settings
         if s.surface_heading_steps > 0 and math.isfinite(r.error):
-            psi, _ = grid._surfaces.refine_heading(
+            refined, _ = grid._surfaces.refine_heading(
                 r.x, r.y, r.psi, scan.angle_min, scan.angle_increment, scan.ranges, scan.range_min, scan.range_max,
                 s.sigma_m, s.sigma_rel, s.surface_sigma_m, s.gate, s.surface_heading_steps, s.surface_radius_m,
                 s.surface_radius_sigmas, s.surface_max_ratio, s.surface_min_hits, s.min_points)
+            psi = r.psi + s.surface_heading_weight * (refined - r.psi)  # a share of the way: both err
         return MatchResult(Pose2(r.x, r.y, psi), r.error, r.inlier_rms_m, r.inlier_error, r.points, r.inliers,
                            r.valid_points, r.iterations, r.passes, r.coarse_score, *hessians, profile)
