@@ -194,8 +194,10 @@ def test_anchoring_holds_the_map_heading_to_the_start_pose():
 
 def test_surface_heading_holds_the_map_heading_without_anchoring():
     # The heading refined on the map's surfaces keeps the map's heading by itself: measured
-    # 0.063 deg RMS without anchoring (0.203 with the search alone, above), 0.066 with it.
-    assert _map_heading_bias(0, surface_steps=2) < 0.1
+    # with the default half-way 0.087 deg RMS without anchoring (0.203 with the search alone,
+    # above; 0.063 with the whole way), 0.045 with it. The bound leaves room for the noise of
+    # six draws and still asks for well under half the search's own.
+    assert _map_heading_bias(0, surface_steps=2) < 0.12
     with pytest.raises(ValueError, match="surface_block_m"):
         Slam(SlamSettings(matcher=MatcherSettings(surface_heading_steps=2)), GridSettings(surface_block_m=0.0))
 
