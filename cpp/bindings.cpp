@@ -258,6 +258,8 @@ NB_MODULE(_core, m) {
       .def_rw("coarse_max_range_m", &MatchSettings::coarse_max_range_m)
       .def_rw("coarse_stride", &MatchSettings::coarse_stride)
       .def_rw("coarse_candidates", &MatchSettings::coarse_candidates)
+      .def_rw("coarse_retry_error", &MatchSettings::coarse_retry_error)
+      .def_rw("coarse_retry_candidates", &MatchSettings::coarse_retry_candidates)
       .def_rw("coarse_prior_xy", &MatchSettings::coarse_prior_xy)
       .def_rw("coarse_prior_psi", &MatchSettings::coarse_prior_psi)
       .def_rw("refine_radius_xy_m", &MatchSettings::refine_radius_xy_m)

@@ -231,7 +231,8 @@ std::vector<Candidate> coarse_start(const LikelihoodField& field, const std::vec
   int top = 0;
   while ((1 << top) < 2 * w + 1) ++top;
   top = std::min(top, field.levels());  // with too few levels, the top blocks are searched whole
-  const std::size_t keep = static_cast<std::size_t>(std::max(1, s.coarse_candidates));
+  const std::size_t keep = static_cast<std::size_t>(
+      std::max({1, s.coarse_candidates, s.coarse_retry_error > 0.0 ? s.coarse_retry_candidates : 0}));
   const double inv_n = 1.0 / static_cast<double>(use.size());
   std::vector<Candidate> best;  // sorted by score, best first
   auto distinct = [&](const Candidate& a, const Candidate& b) {
@@ -557,7 +558,13 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
     const std::vector<Candidate> starts = coarse_start(*field, pts, gx, gy, gpsi, s);
     if (!starts.empty()) coarse_score = starts.front().score;
     const MatchResult from_guess = best;  // error +inf when the search from the guess did not run
-    for (const Candidate& c0 : starts) {
+    const std::size_t first = static_cast<std::size_t>(std::max(1, s.coarse_candidates));
+    for (std::size_t k = 0; k < starts.size(); ++k) {
+      const Candidate& c0 = starts[k];
+      // The poses past the first few are tried only when the best so far fits poorly (its
+      // error over every valid point, as the winner is chosen): a search from a far guess
+      // can end in a wrong minimum while the right one is a runner-up of the coarse start.
+      if (k >= first && !(s.coarse_retry_error > 0.0 && !(covered_error(best, pts.size(), s) <= s.coarse_retry_error))) break;
       // A coarse pose within one lattice step of where the search from the guess ended
       // confirms it: a search from there would end in the same place.
       if (std::isfinite(from_guess.error) && std::hypot(c0.x - from_guess.x, c0.y - from_guess.y) <= field->res_m() &&

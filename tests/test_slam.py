@@ -366,6 +366,32 @@ def test_coarse_pose_that_confirms_the_guess_is_not_searched_again(scene):
     assert math.hypot(f2.pose.x - truth.x, f2.pose.y - truth.y) < 0.005 and f2.iterations > a2.iterations
 
 
+def test_coarse_retry_refines_the_runners_up_only_after_a_poor_fit(scene):
+    # The coarse start's best poses are found exactly, best first, so the retry's first
+    # search is the default's own: with a retry error no search stays under it is the same
+    # match as refining three poses every time, and with one every search stays under, the
+    # same as refining one. Between them, a retry keeps the better of more searches, never a
+    # worse error. Guesses up to 0.25 m and 8 deg off, noisy scans.
+    world, truth, grid = scene
+    rng = np.random.default_rng(7)
+    three = ScanMatcher(coarse_candidates=3)
+    one, always, never = ScanMatcher(), ScanMatcher(coarse_retry_error=1e-9), ScanMatcher(coarse_retry_error=100.0)
+    def covered(r):  # the error over every valid point, uncovered ones at the gate, as the winner is chosen
+        return (r.error * r.points + one.settings.gate * (r.valid_points - r.points)) / r.valid_points
+
+    tried_more = 0
+    for _ in range(12):
+        scan = LASER.scan(world, truth, rng)
+        guess = truth.compose(Pose2(*rng.uniform(-0.25, 0.25, 2), math.radians(rng.uniform(-8, 8))))
+        base = one.match(scan, guess, grid)
+        assert always.match(scan, guess, grid).pose == three.match(scan, guess, grid).pose
+        assert never.match(scan, guess, grid).pose == base.pose
+        retried = ScanMatcher(coarse_retry_error=0.5).match(scan, guess, grid)
+        assert covered(retried) <= covered(base) + 1e-12
+        tried_more += retried.iterations > base.iterations
+    assert tried_more > 0  # the 0.5 sigma threshold did send some of these to the runners-up
+
+
 def _mapped(world, pose, rng=None, scans=3):
     """A Slam whose map holds a few scans of ``world`` taken at ``pose`` (noiseless without rng)."""
     slam = Slam()

@@ -86,6 +86,7 @@ def core_settings(s: MatcherSettings, threshold: int, max_range_m: float) -> _co
     c.coarse_res_psi_rad = math.radians(s.coarse_res_psi_deg)
     c.coarse_max_range_m, c.coarse_stride, c.coarse_candidates = s.coarse_max_range_m, s.coarse_stride, s.coarse_candidates
     c.coarse_skip_error, c.coarse_if_moved_m = s.coarse_skip_error, s.coarse_if_moved_m
+    c.coarse_retry_error, c.coarse_retry_candidates = s.coarse_retry_error, s.coarse_retry_candidates
     c.refine_radius_xy_m, c.refine_radius_psi_rad = s.refine_radius_xy_m, math.radians(s.refine_radius_psi_deg)
     c.coarse_prior_xy, c.coarse_prior_psi = s.coarse_prior_xy, s.coarse_prior_psi / math.radians(1.0) ** 2
     c.profile_half_m, c.profile_steps, c.profile_points = s.profile_half_m, s.profile_steps, s.prior_points
