@@ -219,7 +219,7 @@ struct Candidate {
 // best `keep` poses, best first, each at least 2.5 lattice steps (in translation or heading)
 // from the ones before it.
 std::vector<Candidate> coarse_start(const LikelihoodField& field, const std::vector<Point>& pts, double gx,
-                                    double gy, double gpsi, const MatchSettings& s) {
+                                    double gy, double gpsi, const MatchSettings& s, int keep_poses) {
   const double res = field.res_m();
   std::vector<Point> use;
   for (std::size_t i = 0; i < pts.size(); i += static_cast<std::size_t>(std::max(1, s.coarse_stride))) {
@@ -231,8 +231,7 @@ std::vector<Candidate> coarse_start(const LikelihoodField& field, const std::vec
   int top = 0;
   while ((1 << top) < 2 * w + 1) ++top;
   top = std::min(top, field.levels());  // with too few levels, the top blocks are searched whole
-  const std::size_t keep = static_cast<std::size_t>(
-      std::max({1, s.coarse_candidates, s.coarse_retry_error > 0.0 ? s.coarse_retry_candidates : 0}));
+  const std::size_t keep = static_cast<std::size_t>(std::max(1, keep_poses));
   const double inv_n = 1.0 / static_cast<double>(use.size());
   std::vector<Candidate> best;  // sorted by score, best first
   auto distinct = [&](const Candidate& a, const Candidate& b) {
@@ -555,26 +554,31 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
   const bool slid = s.coarse_if_moved_m > 0.0 && std::isfinite(best.error) && std::hypot(best.x - gx, best.y - gy) > s.coarse_if_moved_m;
   if (coarse && (!(best.error < s.coarse_skip_error) || slid)) {
     // The coarse start's best poses; the one whose search ends lowest wins.
-    const std::vector<Candidate> starts = coarse_start(*field, pts, gx, gy, gpsi, s);
+    const int first = std::max(1, s.coarse_candidates);
+    std::vector<Candidate> starts = coarse_start(*field, pts, gx, gy, gpsi, s, first);
     if (!starts.empty()) coarse_score = starts.front().score;
     const MatchResult from_guess = best;  // error +inf when the search from the guess did not run
-    const std::size_t first = static_cast<std::size_t>(std::max(1, s.coarse_candidates));
     for (std::size_t k = 0; k < starts.size(); ++k) {
-      const Candidate& c0 = starts[k];
       // The poses past the first few are tried only when the best so far fits poorly (its
       // error over every valid point, as the winner is chosen): a search from a far guess
       // can end in a wrong minimum while the right one is a runner-up of the coarse start.
-      if (k >= first && !(s.coarse_retry_error > 0.0 && !(covered_error(best, pts.size(), s) <= s.coarse_retry_error))) break;
+      // They are found then, by a second coarse start that keeps more (the first ones are
+      // the same: the coarse start is exact), so that a good match pays nothing for them.
+      const Candidate c0 = starts[k];
       // A coarse pose within one lattice step of where the search from the guess ended
       // confirms it: a search from there would end in the same place.
-      if (std::isfinite(from_guess.error) && std::hypot(c0.x - from_guess.x, c0.y - from_guess.y) <= field->res_m() &&
-          std::abs(std::remainder(c0.psi - from_guess.psi, 2 * M_PI)) <= s.coarse_res_psi_rad)
-        continue;
-      const MatchResult r = refine(grid, pts, beams, c0.x, c0.y, c0.psi, s, true, gx, gy);
-      iterations += r.iterations;
-      if (covered_error(r, pts.size(), s) + s.prior(r.x - gx, r.y - gy) <
-          covered_error(best, pts.size(), s) + s.prior(best.x - gx, best.y - gy))
-        best = r;
+      if (!(std::isfinite(from_guess.error) && std::hypot(c0.x - from_guess.x, c0.y - from_guess.y) <= field->res_m() &&
+            std::abs(std::remainder(c0.psi - from_guess.psi, 2 * M_PI)) <= s.coarse_res_psi_rad)) {
+        const MatchResult r = refine(grid, pts, beams, c0.x, c0.y, c0.psi, s, true, gx, gy);
+        iterations += r.iterations;
+        if (covered_error(r, pts.size(), s) + s.prior(r.x - gx, r.y - gy) <
+            covered_error(best, pts.size(), s) + s.prior(best.x - gx, best.y - gy))
+          best = r;
+      }
+      const bool poor = s.coarse_retry_error > 0.0 && !(covered_error(best, pts.size(), s) <= s.coarse_retry_error);
+      if (k + 1 == starts.size() && static_cast<int>(starts.size()) == first && poor && s.coarse_retry_candidates > first)
+        starts = coarse_start(*field, pts, gx, gy, gpsi, s, s.coarse_retry_candidates);
+      if (k + 1 >= static_cast<std::size_t>(first) && !poor) break;
     }
     if (starts.empty() && s.coarse_skip_error <= 0.0) {  // no coarse pose: the guess alone, once
       best = refine(grid, pts, beams, gx, gy, gpsi, s, false, gx, gy);

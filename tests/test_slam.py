@@ -559,13 +559,15 @@ def test_a_search_that_slides_along_a_corridor_is_checked_by_the_coarse_start():
     along a corridor with a low mean error, since that error averages over the points both
     scans cover (measured: 96 cm off). coarse_if_moved_m (0.3 m) sends such a result
     through the coarse start, and the largest error stays under 10 cm (measured 5.6 cm), as
-    it does with the coarse start on every match, the default (measured 6.1 cm)."""
+    it does with the coarse start on every match, the default (measured 6.1 cm). The first
+    two leave out the retry of the coarse start's runners-up (coarse_retry_error), which
+    changes the flight before scan 775 enough that the slide is not met there."""
     def largest_error(**matcher):
         r = slam_flight(800, world_seed=1, settings=SlamSettings(matcher=MatcherSettings(**matcher)))
         assert r["matched"] == 800
         return r["position_max_m"]
-    assert largest_error(coarse_skip_error=0.9, coarse_if_moved_m=0) > 0.3
-    assert largest_error(coarse_skip_error=0.9) < 0.1
+    assert largest_error(coarse_skip_error=0.9, coarse_if_moved_m=0, coarse_retry_error=0) > 0.3
+    assert largest_error(coarse_skip_error=0.9, coarse_retry_error=0) < 0.1
     assert largest_error() < 0.1
 
 
