@@ -216,7 +216,7 @@ struct Candidate {
 // scan's points less the motion prior, found by branch and bound: a block of 2^h x 2^h
 // translations is bounded by the pooled field of level h, and is split only while its bound
 // beats the poses kept. The result equals scoring every lattice pose (tested). Returns the
-// best `keep` poses, best first, each at least 2.5 lattice steps (in translation or heading)
+// best `keep_poses` poses, best first, each at least 2.5 lattice steps (in translation or heading)
 // from the ones before it.
 std::vector<Candidate> coarse_start(const LikelihoodField& field, const std::vector<Point>& pts, double gx,
                                     double gy, double gpsi, const MatchSettings& s, int keep_poses) {

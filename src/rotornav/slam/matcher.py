@@ -138,15 +138,20 @@ class ScanMatcher:
             self._field_grid, self._field_hits = grid, grid._grid.hits_added
         return self._field
 
+    def check_grid(self, grid: OccupancyGrid) -> None:
+        """Raises ValueError when these settings read what ``grid`` does not keep: the heading
+        refinement reads the grid's surface evidence."""
+        if self.settings.surface_heading_steps > 0 and grid._surfaces is None:
+            raise ValueError("matcher.surface_heading_steps > 0 reads the grid's surface evidence: "
+                             "set grid.surface_block_m > 0 too, or the steps to 0")
+
     def match(self, scan: LaserScan, guess: Pose2, grid: OccupancyGrid, guess_cov=None) -> MatchResult:
         """Matches ``scan`` against ``grid`` from ``guess`` (global frame). With ``guess_cov``,
         the guess's 2 x 2 position covariance (m^2, global frame), the guess is also a prior:
         the search minimises the objective plus d' inv(guess_cov) d / (2 prior_points) for a
         position d away from the guess, the objective being a mean over the scan's points
         that counts as ``prior_points`` independent ones."""
-        if self.settings.surface_heading_steps > 0 and grid._surfaces is None:
-            raise ValueError("matcher.surface_heading_steps > 0 reads the grid's surface evidence: "
-                             "set grid.surface_block_m > 0 too, or the steps to 0")
+        self.check_grid(grid)
         c = core_settings(self.settings, grid.hit_threshold, scan.range_max)
         if guess_cov is not None:
             cov = np.asarray(guess_cov, dtype=float)

@@ -57,10 +57,8 @@ class Slam:
     def __init__(self, settings: SlamSettings | None = None, grid: GridSettings | None = None) -> None:
         self.settings = settings if settings is not None else SlamSettings()
         self.grid = OccupancyGrid(grid)
-        if self.settings.matcher.surface_heading_steps > 0 and self.grid.settings.surface_block_m <= 0:
-            raise ValueError("slam.matcher.surface_heading_steps > 0 reads the grid's surface evidence: "
-                             "set grid.surface_block_m > 0 too, or the steps to 0")
         self.matcher = ScanMatcher(self.settings.matcher)
+        self.matcher.check_grid(self.grid)  # at once, not at the first match
         self.estimates: list[Estimate] = []
         self.submaps: list[OccupancyGrid] = []  # maps given up by restart, oldest first
         self.anchor_corrections: list[Pose2] = []  # each move of the map by re-anchoring, oldest first
