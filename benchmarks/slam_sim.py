@@ -7,7 +7,12 @@ draw (the map's heading is set by the first matches against a map of one scan), 
 ``--seeds N`` flies noise seeds 0..N-1 and adds the distribution over them.
 
     python benchmarks/slam_sim.py [--scans 2000] [--world-seed 0] [--seed 0] [--seeds N]
-                                  [--preflight N [--anchor-rest-scans]] [--jobs 2] [--json FILE]
+                                  [--preflight N [--anchor-rest-scans]] [--map-at-truth]
+                                  [--jobs 2] [--json FILE]
+
+``--map-at-truth`` is a diagnostic: each matched scan enters the map at its true pose, so the
+map cannot drift, and what error is left is the matches' own (the same noise seed draws the
+same scans and guesses, so a flight and its map-at-truth twin pair).
 """
 
 from __future__ import annotations
@@ -37,14 +42,16 @@ if __name__ == "__main__":
     ap.add_argument("--seeds", type=int, default=0, help="fly noise seeds 0..N-1 instead and report their distribution")
     ap.add_argument("--preflight", type=int, default=0, help="scans taken at rest at the start pose before the flight, as the mission takes them (0: the first scan alone seeds the map)")
     ap.add_argument("--anchor-rest-scans", action="store_true", help="the preflight scans join the re-anchoring (slam.anchor_rest_scans)")
+    ap.add_argument("--map-at-truth", action="store_true", help="diagnostic: matched scans enter the map at their true poses (no drift possible; no re-anchoring)")
     ap.add_argument("--jobs", type=int, default=2, help="processes for --seeds")
     ap.add_argument("--json", help="also write the result to this file")
     args = ap.parse_args()
     settings = SlamSettings(anchor_rest_scans=args.anchor_rest_scans)
     if args.seeds <= 0:
-        result = slam_flight(args.scans, args.world_seed, args.seed, settings, args.preflight)
+        result = slam_flight(args.scans, args.world_seed, args.seed, settings, args.preflight, args.map_at_truth)
     else:
-        fly = partial(slam_flight, args.scans, args.world_seed, settings=settings, preflight_scans=args.preflight)
+        fly = partial(slam_flight, args.scans, args.world_seed, settings=settings, preflight_scans=args.preflight,
+                      map_at_truth=args.map_at_truth)
         with ProcessPoolExecutor(max(1, args.jobs)) as pool:
             rows = list(pool.map(fly, range(args.seeds)))
         for r in rows:
@@ -54,6 +61,7 @@ if __name__ == "__main__":
         keys = ("position_rms_m", "position_max_m", "heading_rms_deg", "first_200_position_rms_m",
                 "last_200_position_rms_m", "update_ms_median")
         result = {"world_seed": args.world_seed, "scans": args.scans, "seeds": args.seeds, "preflight_scans": args.preflight, "anchor_rest_scans": args.anchor_rest_scans,
+                  "map_at_truth": args.map_at_truth,
                   "spread": {k: spread(rows, k) for k in keys},
                   "last_200_not_above_first_200": int(sum(r["last_200_position_rms_m"] <= r["first_200_position_rms_m"] for r in rows)),
                   "flights": rows}

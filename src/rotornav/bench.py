@@ -251,22 +251,34 @@ def lap_guess(truth: Pose2, rng: np.random.Generator) -> Pose2:
 
 
 def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0, settings: SlamSettings | None = None,
-                preflight_scans: int = 0) -> dict:
+                preflight_scans: int = 0, map_at_truth: bool = False) -> dict:
     """A scripted flight through a generated office, scans 2.5 cm apart along a
     there-and-back route, Hokuyo defaults with 1.5 % range noise, each guess off the truth
     by up to 0.2 m and 5 deg; the SLAM errors against the simulator's truth. ``settings``:
     the SLAM's (default: SlamSettings()); ``preflight_scans``: scans taken at rest at the
-    start pose after the first (Slam.add_seed_scan), as the mission takes them."""
+    start pose after the first (Slam.add_seed_scan), as the mission takes them.
+
+    ``map_at_truth`` is a diagnostic, not a mode: each matched scan enters the map at its
+    true pose instead of its estimate (and there is no re-anchoring, which only moves the
+    map). The map then cannot drift, and the errors left are the matches' own: the same
+    noise seed draws the same scans and guesses either way, so the two flights pair."""
     world = generate("office", world_seed)
     poses = lap_poses(world, 0.025)
     poses = (poses * (scans // len(poses) + 1))[:scans]  # laps again when one lap is short
+    if map_at_truth:
+        settings = (settings or SlamSettings()).model_copy(update={"anchor_scans": 0})
     laser, rng, slam = LaserRangeFinder(), np.random.default_rng(seed), Slam(settings)
     slam.update(laser.scan(world, poses[0], rng), poses[0])  # the known start seeds the map ...
     for _ in range(preflight_scans):  # ... with the scans at rest before take-off
         slam.add_seed_scan(laser.scan(world, poses[0], rng))
+    if map_at_truth:
+        integrate, truth = slam.grid.integrate, [poses[0]]
+        slam.grid.integrate = lambda scan, _estimate: integrate(scan, truth[0])
     pos, head = [], []
     t0 = time.perf_counter()
     for p in poses[1:]:
+        if map_at_truth:
+            truth[0] = p
         guess = lap_guess(p, rng)
         e = slam.update(laser.scan(world, p, rng), guess)
         d = p.between(e.pose)
@@ -277,7 +289,7 @@ def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0, settings:
     rms = lambda v: float(np.sqrt(np.mean(v**2)))  # noqa: E731
     times = np.array([e.time_s for e in slam.estimates[1:]]) * 1e3
     return {
-        "world": world.name, "scans": scans, "seed": seed, "preflight_scans": preflight_scans,
+        "world": world.name, "scans": scans, "seed": seed, "preflight_scans": preflight_scans, "map_at_truth": map_at_truth,
         "matched": int(sum(e.matched for e in slam.estimates)),
         "position_rms_m": rms(pos), "position_max_m": float(pos.max()),
         "heading_rms_deg": rms(head), "heading_max_deg": float(head.max()),
