@@ -8,11 +8,13 @@ draw (the map's heading is set by the first matches against a map of one scan), 
 
     python benchmarks/slam_sim.py [--scans 2000] [--world-seed 0] [--seed 0] [--seeds N]
                                   [--preflight N [--anchor-rest-scans]] [--map-at-truth]
-                                  [--jobs 2] [--json FILE]
+                                  [--plot FILE] [--jobs 2] [--json FILE]
 
 ``--map-at-truth`` is a diagnostic: each matched scan enters the map at its true pose, so the
 map cannot drift, and what error is left is the matches' own (the same noise seed draws the
-same scans and guesses, so a flight and its map-at-truth twin pair).
+same scans and guesses, so a flight and its map-at-truth twin pair). ``--plot FILE`` flies one
+flight and its twin and draws both errors along the flight, and the offset the map's own
+error adds (the flight's error less the twin's, averaged over 200 scans), to FILE (PNG).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import numpy as np
 
 from rotornav.bench import slam_flight
 from rotornav.config import SlamSettings
+from rotornav.viz.drift_plot import drift_figure
 
 
 def spread(rows: list[dict], key: str) -> dict:
@@ -43,11 +46,26 @@ if __name__ == "__main__":
     ap.add_argument("--preflight", type=int, default=0, help="scans taken at rest at the start pose before the flight, as the mission takes them (0: the first scan alone seeds the map)")
     ap.add_argument("--anchor-rest-scans", action="store_true", help="the preflight scans join the re-anchoring (slam.anchor_rest_scans)")
     ap.add_argument("--map-at-truth", action="store_true", help="diagnostic: matched scans enter the map at their true poses (no drift possible; no re-anchoring)")
+    ap.add_argument("--plot", help="one flight and its map-at-truth twin: draw their errors along the flight to this PNG")
     ap.add_argument("--jobs", type=int, default=2, help="processes for --seeds")
     ap.add_argument("--json", help="also write the result to this file")
     args = ap.parse_args()
     settings = SlamSettings(anchor_rest_scans=args.anchor_rest_scans)
-    if args.seeds <= 0:
+    if args.plot and (args.seeds > 0 or args.map_at_truth):
+        ap.error("--plot flies one flight and its twin: leave out --seeds and --map-at-truth")
+    if args.plot:
+        fly = partial(slam_flight, args.scans, args.world_seed, args.seed, settings, args.preflight, per_scan=True)
+        with ProcessPoolExecutor(2) as pool:
+            flown, twin = pool.map(fly, (False, True))
+        drift_figure(flown, twin, args.plot)
+        offset = {}
+        for k, sl in (("first", slice(0, 200)), ("last", slice(-200, None))):
+            d = [np.mean(np.subtract(flown["per_scan"][c][sl], twin["per_scan"][c][sl])) for c in ("x_error_m", "y_error_m")]
+            offset[f"map_offset_{k}_200_m"] = float(np.hypot(*d))
+        result = {"flown": {k: v for k, v in flown.items() if k != "per_scan"},
+                  "map_at_truth": {k: v for k, v in twin.items() if k != "per_scan"}} | offset
+        print(f"wrote {args.plot}", flush=True)
+    elif args.seeds <= 0:
         result = slam_flight(args.scans, args.world_seed, args.seed, settings, args.preflight, args.map_at_truth)
     else:
         fly = partial(slam_flight, args.scans, args.world_seed, settings=settings, preflight_scans=args.preflight,

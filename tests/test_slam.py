@@ -151,6 +151,30 @@ def test_simulated_flight_is_accurate_and_does_not_drift():
     assert r["first_200_position_rms_m"] < 0.01 and r["last_200_position_rms_m"] < 0.04
 
 
+def test_flight_and_its_map_at_truth_twin_pair_scan_by_scan(tmp_path):
+    """slam_flight(map_at_truth=True) flies the same scans and guesses (the noise seed draws
+    them alike) with every matched scan drawn at its true pose; its per-scan errors match the
+    summary figures, and the drift figure draws the pair. 150 scans of the lap's start."""
+    from rotornav.viz.drift_plot import drift_figure
+    flown = slam_flight(150, preflight_scans=5, per_scan=True)
+    twin = slam_flight(150, preflight_scans=5, map_at_truth=True, per_scan=True)
+    for r in (flown, twin):
+        e = np.hypot(r["per_scan"]["x_error_m"], r["per_scan"]["y_error_m"])
+        assert len(e) == 149 and r["matched"] == 150
+        assert abs(np.sqrt(np.mean(e**2)) - r["position_rms_m"]) < 1e-12  # the same errors, two ways
+    # The twin's map differs from the flight's, so the matches after the first differ; the
+    # first scan after the seeds meets the same map either way (seeds at the true start).
+    assert flown["per_scan"]["x_error_m"][0] == twin["per_scan"]["x_error_m"][0]
+    assert flown["per_scan"]["x_error_m"][1:] != twin["per_scan"]["x_error_m"][1:]
+    png = drift_figure(flown, twin, tmp_path / "drift.png", window=50)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(ValueError, match="per_scan=True"):
+        drift_figure(slam_flight(20), twin, tmp_path / "x.png")
+    short = slam_flight(100, preflight_scans=5, per_scan=True)
+    with pytest.raises(ValueError, match="differ in length"):
+        drift_figure(short, twin, tmp_path / "x.png")
+
+
 def _office_lap(slam: Slam, scans: int, seed: int | None, preflight: int = 0) -> list:
     """Flies ``slam`` along the first ``scans`` poses of office-0's lap (2.5 cm apart), as the
     simulated flight does: noisy scans (none with seed None) and guesses up to 0.2 m and 5 deg

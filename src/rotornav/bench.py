@@ -251,7 +251,7 @@ def lap_guess(truth: Pose2, rng: np.random.Generator) -> Pose2:
 
 
 def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0, settings: SlamSettings | None = None,
-                preflight_scans: int = 0, map_at_truth: bool = False) -> dict:
+                preflight_scans: int = 0, map_at_truth: bool = False, per_scan: bool = False) -> dict:
     """A scripted flight through a generated office, scans 2.5 cm apart along a
     there-and-back route, Hokuyo defaults with 1.5 % range noise, each guess off the truth
     by up to 0.2 m and 5 deg; the SLAM errors against the simulator's truth. ``settings``:
@@ -261,7 +261,9 @@ def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0, settings:
     ``map_at_truth`` is a diagnostic, not a mode: each matched scan enters the map at its
     true pose instead of its estimate (and there is no re-anchoring, which only moves the
     map). The map then cannot drift, and the errors left are the matches' own: the same
-    noise seed draws the same scans and guesses either way, so the two flights pair."""
+    noise seed draws the same scans and guesses either way, so the two flights pair.
+    ``per_scan`` adds each scan's error (estimate minus truth, global frame: x and y in m,
+    heading in deg) under "per_scan"."""
     world = generate("office", world_seed)
     poses = lap_poses(world, 0.025)
     poses = (poses * (scans // len(poses) + 1))[:scans]  # laps again when one lap is short
@@ -274,18 +276,17 @@ def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0, settings:
     if map_at_truth:
         integrate, truth = slam.grid.integrate, [poses[0]]
         slam.grid.integrate = lambda scan, _estimate: integrate(scan, truth[0])
-    pos, head = [], []
+    errors = []  # estimate minus truth: x, y (m, global frame), heading (deg)
     t0 = time.perf_counter()
     for p in poses[1:]:
         if map_at_truth:
             truth[0] = p
         guess = lap_guess(p, rng)
         e = slam.update(laser.scan(world, p, rng), guess)
-        d = p.between(e.pose)
-        pos.append(math.hypot(d.x, d.y))
-        head.append(abs(math.degrees(d.psi)))
+        errors.append((e.pose.x - p.x, e.pose.y - p.y, math.degrees(math.remainder(e.pose.psi - p.psi, math.tau))))
     wall = time.perf_counter() - t0
-    pos, head = np.array(pos), np.array(head)
+    errors = np.array(errors)
+    pos, head = np.hypot(errors[:, 0], errors[:, 1]), np.abs(errors[:, 2])
     rms = lambda v: float(np.sqrt(np.mean(v**2)))  # noqa: E731
     times = np.array([e.time_s for e in slam.estimates[1:]]) * 1e3
     return {
@@ -297,7 +298,8 @@ def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0, settings:
         "first_200_heading_rms_deg": rms(head[:200]), "last_200_heading_rms_deg": rms(head[-200:]),
         "update_ms_median": float(np.median(times)), "update_ms_p95": float(np.percentile(times, 95)),
         "wall_time_s": wall,
-    }
+    } | ({"per_scan": {"x_error_m": errors[:, 0].tolist(), "y_error_m": errors[:, 1].tolist(),
+                       "heading_error_deg": errors[:, 2].tolist()}} if per_scan else {})
 
 
 __all__ = ["compare_slam_update", "format_table", "lap_guess", "lap_poses", "machine", "run", "slam_flight"]
