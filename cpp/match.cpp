@@ -575,7 +575,11 @@ MatchResult match_scan(const HitGrid& grid, const LikelihoodField* field, const 
             covered_error(best, pts.size(), s) + s.prior(best.x - gx, best.y - gy))
           best = r;
       }
-      const bool poor = s.coarse_retry_error > 0.0 && !(covered_error(best, pts.size(), s) <= s.coarse_retry_error);
+      // Not with a prior: a predicted guess is near, and there a poor fit is mostly new ground
+      // the map has not reached (a mission retried a quarter of its matches in offices, for no
+      // gain, at 1.3 times the SLAM time).
+      const bool poor = s.coarse_retry_error > 0.0 && !s.has_prior() &&
+                        !(covered_error(best, pts.size(), s) <= s.coarse_retry_error);
       if (k + 1 == starts.size() && static_cast<int>(starts.size()) == first && poor && s.coarse_retry_candidates > first)
         starts = coarse_start(*field, pts, gx, gy, gpsi, s, s.coarse_retry_candidates);
       if (k + 1 >= static_cast<std::size_t>(first) && !poor) break;

@@ -413,6 +413,9 @@ def test_coarse_retry_refines_the_runners_up_only_after_a_poor_fit(scene):
         retried = ScanMatcher(coarse_retry_error=0.5).match(scan, guess, grid)
         assert covered(retried) <= covered(base) + 1e-12
         tried_more += retried.iterations > base.iterations
+        # A guess with a covariance (a prediction) is never retried.
+        cov = np.diag([0.1**2, 0.1**2])
+        assert always.match(scan, guess, grid, cov).pose == one.match(scan, guess, grid, cov).pose
     assert tried_more > 0  # the 0.5 sigma threshold did send some of these to the runners-up
 
 
