@@ -419,9 +419,10 @@ def test_coarse_retry_refines_the_runners_up_only_after_a_poor_fit(scene):
     assert tried_more > 0  # the 0.5 sigma threshold did send some of these to the runners-up
 
 
-def _mapped(world, pose, rng=None, scans=3):
-    """A Slam whose map holds a few scans of ``world`` taken at ``pose`` (noiseless without rng)."""
-    slam = Slam()
+def _mapped(world, pose, rng=None, scans=3, settings=None):
+    """A Slam (``settings``, default: the defaults) whose map holds a few scans of ``world``
+    taken at ``pose`` (noiseless without rng)."""
+    slam = Slam(settings)
     for _ in range(scans):
         slam.grid.integrate(LASER.scan(world, pose, rng), pose)
     return slam
@@ -438,8 +439,9 @@ def test_prior_keeps_the_guess_along_a_corridor_and_the_scan_across():
     for seed in range(4):
         scan = LASER.scan(corridor, truth, np.random.default_rng(seed))
 
-        def matched(std_m):
-            slam = _mapped(corridor, truth)
+        def matched(std_m, retry=True):
+            # A guess with a covariance is never retried (coarse_retry_error).
+            slam = _mapped(corridor, truth, settings=None if retry else SlamSettings(matcher=MatcherSettings(coarse_retry_error=0.0)))
             return slam.update(scan, guess, guess_cov=None if std_m is None else std_m ** 2 * np.eye(2))
 
         free, e = matched(None), matched(0.01)
@@ -452,10 +454,10 @@ def test_prior_keeps_the_guess_along_a_corridor_and_the_scan_across():
         # within 6 mm of the truth with the prior and without (measured at most 4.6 mm).
         assert abs(e.pose.y - truth.y) < 0.006 and abs(free.pose.y - truth.y) < 0.006
         # The limits: a tiny prior keeps the guess to the search's 0.5 mm tolerance, a vast
-        # one is the match without a prior (to 0.1 mm).
-        tight, vast = matched(1e-5), matched(1e3)
+        # one is the match without a prior (to 0.1 mm) and without the retry a prior rules out.
+        tight, vast, single = matched(1e-5), matched(1e3), matched(None, retry=False)
         assert math.hypot(tight.pose.x - guess.x, tight.pose.y - guess.y) <= 5e-4
-        assert math.hypot(vast.pose.x - free.pose.x, vast.pose.y - free.pose.y) < 1e-4
+        assert math.hypot(vast.pose.x - single.pose.x, vast.pose.y - single.pose.y) < 1e-4
     # Without the prior one draw slides far along the corridor (measured: 18.7 cm).
     assert max(slid) > 0.1
     with pytest.raises(ValueError, match="2 x 2"):
