@@ -28,7 +28,7 @@ import numpy as np
 
 from rotornav.bench import slam_flight
 from rotornav.config import SlamSettings
-from rotornav.viz.drift_plot import drift_figure
+from rotornav.viz.drift_plot import drift_figure, map_offset_m
 
 
 def spread(rows: list[dict], key: str) -> dict:
@@ -58,12 +58,10 @@ if __name__ == "__main__":
         with ProcessPoolExecutor(2) as pool:
             flown, twin = pool.map(fly, (False, True))
         drift_figure(flown, twin, args.plot)
-        offset = {}
-        for k, sl in (("first", slice(0, 200)), ("last", slice(-200, None))):
-            d = [np.mean(np.subtract(flown["per_scan"][c][sl], twin["per_scan"][c][sl])) for c in ("x_error_m", "y_error_m")]
-            offset[f"map_offset_{k}_200_m"] = float(np.hypot(*d))
+        offset = map_offset_m(flown, twin, 200)
         result = {"flown": {k: v for k, v in flown.items() if k != "per_scan"},
-                  "map_at_truth": {k: v for k, v in twin.items() if k != "per_scan"}} | offset
+                  "map_at_truth": {k: v for k, v in twin.items() if k != "per_scan"},
+                  "map_offset_first_200_m": float(offset[199]), "map_offset_last_200_m": float(offset[-1])}
         print(f"wrote {args.plot}", flush=True)
     elif args.seeds <= 0:
         result = slam_flight(args.scans, args.world_seed, args.seed, settings, args.preflight, args.map_at_truth)

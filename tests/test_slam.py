@@ -11,6 +11,7 @@ from rotornav.bench import lap_guess, lap_poses, slam_flight
 from rotornav.config import GridSettings, MatcherSettings, SlamSettings
 from rotornav.slam.matcher import ScanMatcher
 from rotornav.slam.slam import Slam
+from rotornav.viz.drift_plot import drift_figure, map_offset_m
 from rotornav.world import generate
 
 LASER = LaserRangeFinder()
@@ -155,7 +156,6 @@ def test_flight_and_its_map_at_truth_twin_pair_scan_by_scan(tmp_path):
     """slam_flight(map_at_truth=True) flies the same scans and guesses (the noise seed draws
     them alike) with every matched scan drawn at its true pose; its per-scan errors match the
     summary figures, and the drift figure draws the pair. 150 scans of the lap's start."""
-    from rotornav.viz.drift_plot import drift_figure
     flown = slam_flight(150, preflight_scans=5, per_scan=True)
     twin = slam_flight(150, preflight_scans=5, map_at_truth=True, per_scan=True)
     for r in (flown, twin):
@@ -166,6 +166,10 @@ def test_flight_and_its_map_at_truth_twin_pair_scan_by_scan(tmp_path):
     # first scan after the seeds meets the same map either way (seeds at the true start).
     assert flown["per_scan"]["x_error_m"][0] == twin["per_scan"]["x_error_m"][0]
     assert flown["per_scan"]["x_error_m"][1:] != twin["per_scan"]["x_error_m"][1:]
+    # The offset over the first 50 scans, against the mean of the differences taken directly.
+    d = np.subtract([flown["per_scan"][c][:50] for c in ("x_error_m", "y_error_m")],
+                    [twin["per_scan"][c][:50] for c in ("x_error_m", "y_error_m")])
+    assert abs(map_offset_m(flown, twin, 50)[49] - np.hypot(*d.mean(axis=1))) < 1e-15
     png = drift_figure(flown, twin, tmp_path / "drift.png", window=50)
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(ValueError, match="per_scan=True"):

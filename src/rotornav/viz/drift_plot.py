@@ -25,18 +25,27 @@ def _running_mean(v: np.ndarray, window: int) -> np.ndarray:
     return (c[n] - c[lo]) / (n - lo)[:, None]
 
 
+def map_offset_m(flown: dict, twin: dict, window: int = 200) -> np.ndarray:
+    """The offset the map's own error adds, scan by scan: the norm of the mean over the last
+    ``window`` scans of ``flown``'s position error less ``twin``'s (its map-at-truth twin), m.
+    The matches' scatter cancels in the mean; element window - 1 is the first ``window``
+    scans', the last element the last ``window`` scans'."""
+    a, b = _errors(flown), _errors(twin)
+    if a.shape != b.shape:
+        raise ValueError(f"the flight and its twin differ in length ({len(a)} and {len(b)} scans): fly both with the same scans and seed")
+    return np.hypot(*_running_mean(a - b, window).T)
+
+
 def drift_figure(flown: dict, twin: dict, path: str | Path, window: int = 200) -> Path:
     """Two panels against the scan index: the position error of ``flown`` and of ``twin`` (the
     same flight with the map drawn at the true poses: bench.slam_flight(map_at_truth=True)),
     as RMS over ``window`` scans; and the norm of the mean over ``window`` scans of the flown
     error less the twin's, the offset the map's own error adds. The first and last ``window``
     scans, which the issue's drift test compares, are shaded."""
+    offset = 100 * map_offset_m(flown, twin, window)
     a, b = _errors(flown), _errors(twin)
-    if a.shape != b.shape:
-        raise ValueError(f"the flight and its twin differ in length ({len(a)} and {len(b)} scans): fly both with the same scans and seed")
     n = np.arange(1, len(a) + 1)
     rms = lambda e: 100 * np.sqrt(_running_mean((e**2).sum(axis=1, keepdims=True), window)[:, 0])  # noqa: E731
-    offset = 100 * np.hypot(*_running_mean(a - b, window).T)
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
     for ax in (top, bottom):
         ax.axvspan(1, window, color="0.92")
@@ -53,4 +62,4 @@ def drift_figure(flown: dict, twin: dict, path: str | Path, window: int = 200) -
     return save_png(fig, path)
 
 
-__all__ = ["drift_figure"]
+__all__ = ["drift_figure", "map_offset_m"]
