@@ -14,6 +14,7 @@ nanobind_add_module(_core NB_STATIC
   cpp/bindings.cpp
   cpp/raycast.cpp
   cpp/grid.cpp
+  cpp/neighbourhood.cpp
   cpp/surface.cpp
   cpp/match.cpp
   cpp/astar.cpp

@@ -1,5 +1,6 @@
 #include "grid.hpp"
 
+#include "neighbourhood.hpp"
 #include "ray.hpp"
 #include "tiles.hpp"
 
@@ -28,6 +29,7 @@ HitGrid::HitGrid(double cell_m) : cell_(cell_m) {
 
 HitGrid::HitGrid(const HitGrid& o)
     : cell_(o.cell_), free_ratio_(o.free_ratio_), free_margin_m_(o.free_margin_m_), free_margin_rel_(o.free_margin_rel_), free_min_incidence_rad_(o.free_min_incidence_rad_),
+      sided_(o.sided_), side_noise_m_(o.side_noise_m_), side_noise_rel_(o.side_noise_rel_), side_window_m_(o.side_window_m_),
       join_points_(o.join_points_), join_max_step_rel_(o.join_max_step_rel_), join_max_step_m_(o.join_max_step_m_), tx0_(o.tx0_), ty0_(o.ty0_), tnx_(o.tnx_), tny_(o.tny_), tiles_(o.tiles_.size()),
       any_hit_(o.any_hit_), hits_added_(o.hits_added_), min_ix_(o.min_ix_), min_iy_(o.min_iy_), max_ix_(o.max_ix_), max_iy_(o.max_iy_) {
   for (std::size_t k = 0; k < tiles_.size(); ++k)
@@ -82,12 +84,20 @@ void HitGrid::set_join(int points, double max_step_rel, double max_step_m) {
   join_max_step_m_ = max_step_m;
 }
 
-void HitGrid::add_hits(std::int64_t ix, std::int64_t iy, std::uint32_t n) {
-  if (n == 0) return;
+void HitGrid::set_sides(double noise_m, double noise_rel, double window_m) {
+  if (!(noise_m >= 0.0) || !(noise_rel >= 0.0) || !(window_m > 0.0) || !std::isfinite(noise_m + noise_rel + window_m))
+    throw std::invalid_argument("sided hits need a finite range noise >= 0 and a neighbourhood window > 0");
+  if (any_hit_ && !sided_) throw std::invalid_argument("sides must be set before the first hit");
+  sided_ = true;
+  side_noise_m_ = noise_m;
+  side_noise_rel_ = noise_rel;
+  side_window_m_ = window_m;
+}
+
+int HitGrid::count_hits(Tile& t, std::int64_t ix, std::int64_t iy, std::uint32_t n) {
   hits_added_ += n;
   const std::int64_t tx = floor_div(ix, kTile), ty = floor_div(iy, kTile);
-  Tile& t = tile_for_write(tx, ty);
-  const std::int64_t k = (iy - ty * kTile) * kTile + (ix - tx * kTile);
+  const int k = static_cast<int>((iy - ty * kTile) * kTile + (ix - tx * kTile));
   std::uint16_t& c = t.c[k];
   c = static_cast<std::uint16_t>(std::min<std::uint32_t>(kMaxCount, c + n));
   t.m[k] = readable(c, t.p[k]);
@@ -102,6 +112,47 @@ void HitGrid::add_hits(std::int64_t ix, std::int64_t iy, std::uint32_t n) {
     min_iy_ = std::min(min_iy_, iy);
     max_iy_ = std::max(max_iy_, iy);
   }
+  return k;
+}
+
+void HitGrid::add_hits(std::int64_t ix, std::int64_t iy, std::uint32_t n) {
+  if (n == 0) return;
+  Tile& t = tile_for_write(floor_div(ix, kTile), floor_div(iy, kTile));
+  const int k = count_hits(t, ix, iy, n);
+  for (auto& side : t.side) side[k] = static_cast<std::uint16_t>(std::min<std::uint32_t>(kMaxCount, side[k] + n));
+}
+
+void HitGrid::add_sided_hit(std::int64_t ix, std::int64_t iy, double fx, double fy) {
+  Tile& t = tile_for_write(floor_div(ix, kTile), floor_div(iy, kTile));
+  const int k = count_hits(t, ix, iy, 1);
+  if (t.axis[k] == 0) t.axis[k] = axis_code(fx, fy);
+  t.mean2[0][k] += static_cast<float>(fx * fx - fy * fy), t.mean2[1][k] += static_cast<float>(2.0 * fx * fy);
+  std::uint16_t& side = t.side[side_of(t.axis[k], fx, fy)][k];
+  if (side < kMaxCount) ++side;
+}
+
+int HitGrid::ray_side_at(const Tile& t, int k, double dx, double dy) {
+  const double sx = t.mean2[0][k], sy = t.mean2[1][k], s = std::hypot(sx, sy);
+  if (!(s > 0.0)) return side_of(t.axis[k], -dx, -dy);
+  // The mean axis from its doubled angle by the half-angle formulas, whichever of the two is
+  // well conditioned.
+  return sx >= 0.0 ? rotornav::ray_side(t.axis[k], s + sx, sy, dx, dy) : rotornav::ray_side(t.axis[k], sy, s - sx, dx, dy);
+}
+
+std::uint16_t HitGrid::facing(const Tile& t, int k, double dx, double dy) const {
+  if (!sided_ || t.m[k] == 0) return t.m[k];
+  const std::uint8_t a = t.axis[k];
+  return std::min(t.m[k], t.side[a == 0 ? 0 : ray_side_at(t, k, dx, dy)][k]);  // no axis: hits from add_hits alone, both sides alike
+}
+
+std::uint16_t HitGrid::facing_count(std::int64_t ix, std::int64_t iy, double dx, double dy) const {
+  const Tile* t = tile(floor_div(ix, kTile), floor_div(iy, kTile));
+  if (t == nullptr) return 0;
+  const std::int64_t lx = ix - floor_div(ix, kTile) * kTile, ly = iy - floor_div(iy, kTile) * kTile;
+  const int k = static_cast<int>(ly * kTile + lx);
+  if (!sided_) return t->c[k];
+  const std::uint8_t a = t->axis[k];
+  return a == 0 ? t->side[0][k] : t->side[ray_side_at(*t, k, dx, dy)][k];
 }
 
 std::size_t HitGrid::integrate(double x, double y, double psi, double angle_min, double increment,
@@ -111,13 +162,25 @@ std::size_t HitGrid::integrate(double x, double y, double psi, double angle_min,
   auto valid = [&](std::size_t i) { return std::isfinite(ranges[i]) && ranges[i] >= range_min && ranges[i] <= range_max; };
   // Each beam's unit vector, kept for the crossings below.
   std::vector<double> ux(free_ratio_ > 0.0 ? n : 0), uy(ux.size());
+  // Sided grids: each return's surface normal from its neighbourhood along the scan; the
+  // beam's own direction (a surface facing the sensor) where that reads no direction.
+  std::vector<double> nx(sided_ ? n : 0), ny(nx.size());
+  if (sided_) {
+    const std::vector<Neighbourhood> hoods = scan_neighbourhoods(psi, angle_min, increment, ranges, n, range_min, range_max,
+                                                                 side_noise_m_, side_noise_rel_, side_window_m_);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a = psi + angle_min + static_cast<double>(i) * increment;
+      facing_normal(hoods[i], std::cos(a), std::sin(a), nx[i], ny[i]);
+    }
+  }
   for (std::size_t i = 0; i < n; ++i) {
     if (!valid(i)) continue;
     const double r = ranges[i];
     const double a = psi + angle_min + static_cast<double>(i) * increment;
     const double c = std::cos(a), sn = std::sin(a);
     if (!ux.empty()) ux[i] = c, uy[i] = sn;
-    add_hits(cell_of(x + r * c, cell_), cell_of(y + r * sn, cell_), 1);
+    if (sided_) add_sided_hit(cell_of(x + r * c, cell_), cell_of(y + r * sn, cell_), nx[i], ny[i]);
+    else add_hits(cell_of(x + r * c, cell_), cell_of(y + r * sn, cell_), 1);
     ++added;
   }
   for (std::size_t i = 0; join_points_ > 0 && i + 1 < n; ++i) {
@@ -127,7 +190,9 @@ std::size_t HitGrid::integrate(double x, double y, double psi, double angle_min,
     for (int j = 1; j <= join_points_; ++j) {
       const double w = static_cast<double>(j) / (join_points_ + 1), r = r0 + w * (r1 - r0);
       const double a = psi + angle_min + (static_cast<double>(i) + w) * increment;
-      add_hits(cell_of(x + r * std::cos(a), cell_), cell_of(y + r * std::sin(a), cell_), 1);
+      const double c = std::cos(a), sn = std::sin(a);
+      if (sided_) add_sided_hit(cell_of(x + r * c, cell_), cell_of(y + r * sn, cell_), nx[i], ny[i]);
+      else add_hits(cell_of(x + r * c, cell_), cell_of(y + r * sn, cell_), 1);
       ++added;
     }
   }
@@ -224,55 +289,74 @@ void HitGrid::cross(double ox, double oy, double dx, double dy, double t_free) {
 
 double HitGrid::cast_one(double ox, double oy, double dx, double dy, double max_range_m,
                          std::uint16_t threshold, double window_m, double window_rel, int recentre) const {
-  bool found = false;                                // the first cell at or over threshold was met
-  double t_end = kInf, window = 0.0, t_first = 0.0;  // the depth window after it
-  double sum_w = 0.0, sum_wt = 0.0;                  // hit-weighted sums over that window
-  double first_only = -1.0;                          // with no window: the first cell's range
+  // A band: the first cell at or over threshold and the hit-weighted sums over the depth
+  // window after it. Two are followed: of all the hits, and of the hits facing the ray (the
+  // same band on a grid without sides).
+  struct Band {
+    bool found = false;
+    double t_first = 0.0, window = 0.0, sum_w = 0.0, sum_wt = 0.0;
+  };
+  Band all, own;
+  const double f_end = recentre > 0 ? 1.5 : 1.0;  // the walk reaches this many windows past a band's start
+  double t_end = kInf;
+  double first_only = -1.0;  // with no window: the first cell's range
   // With recentring, the cells' feet and counts up to half a window deeper as well, for the
   // centred windows. On the stack (a heap buffer cost a third of the cast):
   // a ray crosses at most sqrt(2) * 1.5 m / cell + 2 cells in 1.5 windows, 2124 for the
   // settings' smallest cell (1 mm); with smaller cells the cells past the buffer are left out.
   constexpr std::size_t kKept = 2124;
   double kept_foot[kKept];
-  std::uint16_t kept_hits[kKept];
+  std::uint16_t kept_all[kKept], kept_own[kKept];
   std::size_t kept = 0;
+  auto enter_band = [&](Band& b, double foot, double t_cell) {
+    b.window = std::min(window_m + window_rel * std::max(foot, 0.0), kMaxWindow);
+    b.found = true;
+    b.t_first = t_cell;
+  };
   walk(ox, oy, dx, dy, max_range_m, t_end, [&](const Tile& t) { return t.max >= threshold; },
        [&](const Tile& t, int k, std::int64_t ix, std::int64_t iy, double t_cell) {
          const std::uint16_t c = hits(t, k);
-         if (c >= threshold) {
-           const double foot = ((ix + 0.5) * cell_ - ox) * dx + ((iy + 0.5) * cell_ - oy) * dy;
-           if (!found) {
-             window = std::min(window_m + window_rel * std::max(foot, 0.0), kMaxWindow);
-             if (window <= 0.0) {
-               first_only = std::max(foot, 0.0);
-               return false;
-             }
-             found = true;
-             t_first = t_cell;
-             t_end = t_cell + (recentre > 0 ? 1.5 * window : window);
+         if (c < threshold) return true;
+         const double foot = ((ix + 0.5) * cell_ - ox) * dx + ((iy + 0.5) * cell_ - oy) * dy;
+         if (!all.found) {
+           enter_band(all, foot, t_cell);
+           if (all.window <= 0.0) {
+             first_only = std::max(foot, 0.0);
+             return false;
            }
-           if (t_cell <= t_first + window) {
-             sum_w += c;
-             sum_wt += c * foot;
-           }
-           if (recentre > 0 && kept < kKept) {
-             kept_foot[kept] = foot;
-             kept_hits[kept] = c;
-             ++kept;
-           }
+           t_end = t_cell + f_end * all.window;
+         }
+         std::uint16_t o = sided_ ? facing(t, k, dx, dy) : c;
+         if (o < threshold) o = 0;
+         // The ray's own band must start within the first band's window: past it, the ray
+         // crossed hits none of which face it, a face the map has not seen.
+         if (o > 0 && !own.found && t_cell <= all.t_first + all.window) {
+           enter_band(own, foot, t_cell);
+           t_end = std::max(t_end, t_cell + f_end * own.window);
+         }
+         if (t_cell <= all.t_first + all.window) all.sum_w += c, all.sum_wt += c * foot;
+         if (own.found && t_cell <= own.t_first + own.window) own.sum_w += o, own.sum_wt += o * foot;
+         if (recentre > 0 && kept < kKept) {
+           kept_foot[kept] = foot;
+           kept_all[kept] = c;
+           kept_own[kept] = o;
+           ++kept;
          }
          return true;
        });
   if (first_only >= 0.0) return first_only <= max_range_m ? first_only : kInf;
-  if (!found) return kInf;
-  double r = sum_wt / sum_w;
+  if (!all.found) return kInf;
+  const bool use_own = own.found;
+  const Band& b = use_own ? own : all;
+  const std::uint16_t* weights = use_own ? kept_own : kept_all;
+  double r = b.sum_wt / b.sum_w;
   // Mean shift: the window centred on the last mean, and the mean over it again.
   for (int it = 0; it < recentre; ++it) {
     double w = 0.0, wt = 0.0;
     for (std::size_t j = 0; j < kept; ++j)
-      if (std::abs(kept_foot[j] - r) <= 0.5 * window) {
-        w += kept_hits[j];
-        wt += kept_hits[j] * kept_foot[j];
+      if (std::abs(kept_foot[j] - r) <= 0.5 * b.window) {
+        w += weights[j];
+        wt += weights[j] * kept_foot[j];
       }
     if (w <= 0.0) break;  // no cell within half a window of the mean (cells far apart): keep it
     const double moved = wt / w - r;

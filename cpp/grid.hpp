@@ -32,6 +32,17 @@ class HitGrid {
   // its noisy band before they end.
   void set_free_space(double free_ratio, double margin_m, double margin_rel, double min_incidence_rad);
 
+  // Sided hits: once set, each hit also counts for the side of its surface the beam came
+  // from. A cell keeps an axis (the surface normal, either sign, of its first hit, from that
+  // return's neighbourhood along its scan: see scan_neighbourhoods, with the range noise
+  // noise_m + noise_rel * range and a neighbourhood of window_m) and two counts, of the hits
+  // whose beams ran along the axis and against it. A windowed virtual ray reads the count of
+  // its own side, so that a wall seen from both sides is two surfaces, each met from its own
+  // side, and not one band of hits with the far face in it; where none of the hits in a
+  // ray's window face it (a face the map has not seen), it reads them all.
+  void set_sides(double noise_m, double noise_rel, double window_m);
+  bool sided() const { return sided_; }
+
   // Joined returns: with points > 0, integrate also adds, between two consecutive valid
   // returns whose ranges differ by at most max_step_rel times the nearer plus max_step_m
   // (one surface), `points` hits at bearings evenly between theirs and linearly
@@ -41,7 +52,11 @@ class HitGrid {
   // Cell (ix, iy) covers x in [ix * cell, (ix + 1) * cell), y likewise: the grid is
   // aligned to the global origin.
   std::uint16_t count(std::int64_t ix, std::int64_t iy) const;
+  // n hits that face every way (they count for both sides of a sided grid).
   void add_hits(std::int64_t ix, std::int64_t iy, std::uint32_t n);
+  // The hits of cell (ix, iy) that a ray along (dx, dy) meets from its side: count() for a
+  // grid without sides.
+  std::uint16_t facing_count(std::int64_t ix, std::int64_t iy, double dx, double dy) const;
 
   // Adds one hit at the end point of each valid beam of a scan taken from pose
   // (x, y, psi), and the joining hits (set_join); beam i points at psi + angle_min + i *
@@ -125,7 +140,20 @@ class HitGrid {
     std::uint16_t p[kTile * kTile] = {};  // beams that crossed the cell (with free_ratio > 0)
     std::uint16_t m[kTile * kTile] = {};  // the count as the map reads it (readable(c, p)), kept so that rays read one array
     std::uint16_t max = 0;  // the largest count in the tile: lets rays skip whole tiles
+    std::uint8_t axis[kTile * kTile] = {};      // sided grids: the cell's surface axis, 1..255 over [0, pi); 0: none yet
+    std::uint16_t side[2][kTile * kTile] = {};  // ... and its hits whose normals face along the axis [0] and against it [1]
+    float mean2[2][kTile * kTile] = {};  // ... and the sum of its hits' normals at twice their angle (cos, sin): their mean axis
   };
+  // The side that a ray along (dx, dy) meets at cell k of t: that of (-dx, -dy) about the
+  // cell's mean axis.
+  static int ray_side_at(const Tile& t, int k, double dx, double dy);
+  // One hit at cell (ix, iy) of a surface whose normal, turned to face the sensor, is (fx, fy).
+  void add_sided_hit(std::int64_t ix, std::int64_t iy, double fx, double fy);
+  // The count a ray along (dx, dy) reads at cell k of t: the readable count, of its side.
+  std::uint16_t facing(const Tile& t, int k, double dx, double dy) const;
+  // Bookkeeping of one more hit at (ix, iy): the count and its readable copy, the tile's
+  // maximum, the hit extent; returns the cell's index in its tile.
+  int count_hits(Tile& t, std::int64_t ix, std::int64_t iy, std::uint32_t n);
   // A cell's count as the map reads it: 0 where crossings outweigh the hits.
   std::uint16_t readable(std::uint16_t c, std::uint16_t p) const {
     return free_ratio_ > 0.0 && c <= free_ratio_ * p ? 0 : c;
@@ -147,6 +175,8 @@ class HitGrid {
   void grow_to(std::int64_t tx, std::int64_t ty);
   double cell_;
   double free_ratio_ = 0.0, free_margin_m_ = 0.0, free_margin_rel_ = 0.0, free_min_incidence_rad_ = 0.0;
+  bool sided_ = false;
+  double side_noise_m_ = 0.0, side_noise_rel_ = 0.0, side_window_m_ = 0.0;
   int join_points_ = 0;
   double join_max_step_rel_ = 0.0, join_max_step_m_ = 0.0;
   // Tile (tx, ty) lives at tiles_[(ty - ty0_) * tnx_ + (tx - tx0_)] when inside the table.

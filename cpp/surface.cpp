@@ -1,5 +1,7 @@
 #include "surface.hpp"
 
+#include "neighbourhood.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -8,12 +10,12 @@ namespace rotornav {
 
 namespace {
 
-constexpr int kMaxHalfBeams = 32;  // a neighbourhood spans at most this many beams either side
+constexpr double kSectorRad = 2.0 * 3.14159265358979323846 / 180.0;  // a sided fit is reused within this step of direction
 
 }  // namespace
 
-SurfaceMap::SurfaceMap(double block_m, double noise_m, double noise_rel, double window_m)
-    : noise_m_(noise_m), noise_rel_(noise_rel), window_m_(window_m) {
+SurfaceMap::SurfaceMap(double block_m, double noise_m, double noise_rel, double window_m, bool sided)
+    : noise_m_(noise_m), noise_rel_(noise_rel), window_m_(window_m), sided_(sided) {
   if (!(block_m > 0.0) || !std::isfinite(block_m)) throw std::invalid_argument("surface block must be a positive number of metres");
   if (!(noise_m >= 0.0) || !(noise_rel >= 0.0) || !(window_m > 0.0))
     throw std::invalid_argument("surface noise must be >= 0 and the window > 0");
@@ -43,62 +45,28 @@ SurfaceMap::Block& SurfaceMap::Level::block_for_write(std::int64_t bx, std::int6
 
 void SurfaceMap::integrate(double x, double y, double psi, double angle_min, double increment,
                            const double* ranges, std::size_t n, double range_min, double range_max) {
-  auto valid = [&](std::size_t i) { return std::isfinite(ranges[i]) && ranges[i] >= range_min && ranges[i] <= range_max; };
-  // Running sums over the beams (points relative to the sensor) make each neighbourhood's
-  // mean and scatter a difference of two entries: c[k] sums beams 0..k-1.
-  struct Sums {
-    double n = 0, x = 0, y = 0, xx = 0, xy = 0, yy = 0, nxx = 0, nxy = 0, nyy = 0;
-  };
-  std::vector<Sums> c(n + 1);
-  std::vector<double> px(n), py(n);
-  std::vector<std::size_t> run(n);  // the first beam of the run of joined returns that beam i ends
+  const std::vector<Neighbourhood> hoods =
+      scan_neighbourhoods(psi, angle_min, increment, ranges, n, range_min, range_max, noise_m_, noise_rel_, window_m_);
   for (std::size_t i = 0; i < n; ++i) {
-    Sums s = c[i];
-    if (valid(i)) {
-      const double a = psi + angle_min + static_cast<double>(i) * increment, r = ranges[i];
-      const double ex = std::cos(a), ey = std::sin(a), sg = noise_m_ + noise_rel_ * r, s2 = sg * sg;
-      px[i] = r * ex, py[i] = r * ey;
-      s.n += 1, s.x += px[i], s.y += py[i];
-      s.xx += px[i] * px[i], s.xy += px[i] * py[i], s.yy += py[i] * py[i];
-      s.nxx += s2 * ex * ex, s.nxy += s2 * ex * ey, s.nyy += s2 * ey * ey;
+    const Neighbourhood& h = hoods[i];
+    if (h.n < 5) continue;  // invalid beams too
+    const double gx = x + h.px, gy = y + h.py;
+    double fx = 0.0, fy = 0.0;
+    if (sided_) {
+      const double a = psi + angle_min + static_cast<double>(i) * increment;
+      facing_normal(h, std::cos(a), std::sin(a), fx, fy);
     }
-    c[i + 1] = s;
-    // Consecutive returns lie on one surface unless their ranges part by more than 5 cm and
-    // 5 sigmas: a window that takes in a door's jamb and the wall behind it spoils the
-    // blocks it enters (with 10 % of the range instead of 7.5 %, the RMS error of twenty
-    // simulated flights was 1.09 and 1.12 times larger with two layouts of the fits).
-    const double sigma = noise_m_ + noise_rel_ * std::max(ranges[i], i > 0 ? ranges[i - 1] : 0.0);
-    const bool joined = i > 0 && valid(i) && valid(i - 1) && std::abs(ranges[i] - ranges[i - 1]) <= 0.05 + 5.0 * sigma;
-    run[i] = joined ? run[i - 1] : i;
-  }
-  std::vector<std::size_t> run_end(n);
-  for (std::size_t i = n; i-- > 0;) run_end[i] = (i + 1 < n && run[i + 1] == run[i]) ? run_end[i + 1] : i;
-  const double da = std::abs(increment);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!valid(i)) continue;
-    const auto half = static_cast<std::size_t>(std::clamp(static_cast<int>(std::ceil(0.5 * window_m_ / (ranges[i] * da))), 2, kMaxHalfBeams));
-    const std::size_t lo = std::max(run[i], i >= half ? i - half : 0), hi = std::min(run_end[i], i + half);
-    const Sums& a = c[lo];
-    const Sums& b = c[hi + 1];
-    const double N = b.n - a.n;
-    if (N < 5) continue;
-    const double mx = (b.x - a.x) / N, my = (b.y - a.y) / N;
-    // The scatter about the mean, less what the range noise alone gives it: E[scatter] =
-    // (true scatter) + (N - 1) / N * sum of sigma^2 e e' for independent noise along each beam.
-    const double k = (N - 1.0) / N;
-    const double cxx = (b.xx - a.xx) - N * mx * mx - k * (b.nxx - a.nxx);
-    const double cxy = (b.xy - a.xy) - N * mx * my - k * (b.nxy - a.nxy);
-    const double cyy = (b.yy - a.yy) - N * my * my - k * (b.nyy - a.nyy);
-    const double gx = x + px[i], gy = y + py[i];
     for (Level& level : levels_) {
       const double side = level.block_m();
       const std::int64_t bx = static_cast<std::int64_t>(std::floor(gx / side));
       const std::int64_t by = static_cast<std::int64_t>(std::floor(gy / side));
       Block& blk = level.block_for_write(bx, by);
-      blk.n += 1.0;
-      blk.sx += gx - static_cast<double>(bx) * side;
-      blk.sy += gy - static_cast<double>(by) * side;
-      blk.txx += cxx / N, blk.txy += cxy / N, blk.tyy += cyy / N;
+      if (sided_ && blk.axis == 0) blk.axis = axis_code(fx, fy);
+      Sums& sums = blk.side[sided_ ? side_of(blk.axis, fx, fy) : 0];
+      sums.n += 1.0;
+      sums.sx += gx - static_cast<double>(bx) * side;
+      sums.sy += gy - static_cast<double>(by) * side;
+      sums.txx += h.cxx / h.n, sums.txy += h.cxy / h.n, sums.tyy += h.cyy / h.n;
     }
   }
 }
@@ -119,45 +87,52 @@ SurfaceMap::Window SurfaceMap::window_of(double qx, double qy, double radius_m) 
   return w;
 }
 
-SurfaceFit SurfaceMap::fit(double qx, double qy, double radius_m) const {
-  return fit_window(window_of(qx, qy, radius_m));
+SurfaceFit SurfaceMap::fit(double qx, double qy, double radius_m, double dx, double dy) const {
+  return fit_window(window_of(qx, qy, radius_m), dx, dy);
 }
 
-SurfaceFit SurfaceMap::fit_window(const Window& w) const {
+SurfaceFit SurfaceMap::fit_window(const Window& w, double dx, double dy) const {
   SurfaceFit f;
   const Level& level = levels_[static_cast<std::size_t>(w.level)];
   const double block_ = level.block_m();
   const std::int64_t bx0 = w.bx - w.k, bx1 = w.bx + w.k, by0 = w.by - w.k, by1 = w.by + w.k;
-  // Offsets from the window's first block keep the sums small and exact.
+  // Offsets from the window's first block keep the sums small and exact. Sides: each block's
+  // ray side from its mean normal (both sides' scatter), and both sides too, for a window
+  // that holds none of the side the ray meets.
+  const bool by_side = sided_ && (dx != 0.0 || dy != 0.0);
   double n = 0, sx = 0, sy = 0, txx = 0, txy = 0, tyy = 0;
+  double an = 0, asx = 0, asy = 0, atxx = 0, atxy = 0, atyy = 0;
   for (std::int64_t by = by0; by <= by1; ++by) {
     const double oy = static_cast<double>(by - by0) * block_;
     level.for_row(by, bx0, bx1, [&](std::int64_t bx, const Block& b) {
-      if (b.n == 0.0) return;
-      n += b.n;
-      sx += b.sx + static_cast<double>(bx - bx0) * block_ * b.n;
-      sy += b.sy + oy * b.n;
-      txx += b.txx, txy += b.txy, tyy += b.tyy;
+      Sums both = b.side[0];
+      both.add(b.side[1]);
+      if (both.n == 0.0) return;
+      const double ox = static_cast<double>(bx - bx0) * block_;
+      if (by_side) {
+        an += both.n, asx += both.sx + ox * both.n, asy += both.sy + oy * both.n;
+        atxx += both.txx, atxy += both.txy, atyy += both.tyy;
+      }
+      const Sums* s = &both;
+      if (by_side) {
+        double ux = 0.0, uy = 0.0, ratio = 1.0;
+        // A block whose scatter reads no direction takes the ray's side about its first axis.
+        if (!scatter_normal(both.txx, both.txy, both.tyy, ux, uy, ratio)) axis_of(b.axis, ux, uy);
+        s = &b.side[ray_side(b.axis, ux, uy, dx, dy)];
+        if (s->n == 0.0) return;
+      }
+      n += s->n;
+      sx += s->sx + ox * s->n;
+      sy += s->sy + oy * s->n;
+      txx += s->txx, txy += s->txy, tyy += s->tyy;
     });
   }
+  if (by_side && n == 0.0) n = an, sx = asx, sy = asy, txx = atxx, txy = atxy, tyy = atyy;
   f.hits = n;
   if (n <= 0.0) return f;
   f.mx = static_cast<double>(bx0) * block_ + sx / n;
   f.my = static_cast<double>(by0) * block_ + sy / n;
-  const double h = 0.5 * (txx - tyy), root = std::sqrt(h * h + txy * txy), mid = 0.5 * (txx + tyy);
-  const double l1 = mid + root, l2 = mid - root;
-  if (!(l1 > 0.0)) return f;
-  f.ratio = std::max(0.0, l2) / l1;
-  // The normal is the eigenvector of the smaller eigenvalue: (txy, l2 - txx) or (l2 - tyy, txy),
-  // whichever is the longer (the other can vanish).
-  double nx = l2 - tyy, ny = txy;
-  if (txx > tyy) nx = txy, ny = l2 - txx;
-  const double norm = std::hypot(nx, ny);
-  if (norm > 0.0) {
-    f.nx = nx / norm, f.ny = ny / norm;
-  } else {  // an axis-aligned scatter
-    f.nx = txx >= tyy ? 0.0 : 1.0, f.ny = txx >= tyy ? 1.0 : 0.0;
-  }
+  scatter_normal(txx, txy, tyy, f.nx, f.ny, f.ratio);  // leaves the defaults (no surface) without a direction
   return f;
 }
 
@@ -173,6 +148,7 @@ HeadingRefinement SurfaceMap::refine_heading(double x, double y, double psi, dou
   std::vector<Pair> pairs;
   pairs.reserve(n);
   Window last_window{-1, 0, 0, 0};
+  long last_sector = 0;
   SurfaceFit last_fit;
   for (std::size_t i = 0; i < n; ++i) {
     const double r = ranges[i];
@@ -180,9 +156,12 @@ HeadingRefinement SurfaceMap::refine_heading(double x, double y, double psi, dou
     const double a = psi + angle_min + static_cast<double>(i) * increment;
     const double ex = std::cos(a), ey = std::sin(a);
     const double s = sigma_m + sigma_rel * r;
-    // Consecutive beams often end in one block: their fit is the same.
+    // Consecutive beams often end in one block: their fit is the same (on a sided map, while
+    // the beam's direction stays within one 2 deg step: the sides it meets change only where
+    // it grazes a block's surface).
     const Window w = window_of(x + r * ex, y + r * ey, std::max(radius_min_m, radius_sigmas * s));
-    if (!(w == last_window)) last_fit = fit_window(w), last_window = w;
+    const long sector = sided_ ? std::lround(std::floor(a / kSectorRad)) : 0;
+    if (!(w == last_window) || sector != last_sector) last_fit = fit_window(w, ex, ey), last_window = w, last_sector = sector;
     const SurfaceFit& f = last_fit;
     if (f.hits < min_hits || f.ratio > max_ratio) continue;
     const double along_normal = s * (f.nx * ex + f.ny * ey);

@@ -33,7 +33,9 @@ class SurfaceMap {
   // block_m: side of a block (the map's resolution of this evidence); noise_m + noise_rel *
   // range: the laser's range noise, one sigma (what is taken out of each neighbourhood);
   // window_m: the length of a neighbourhood along its scan, m.
-  SurfaceMap(double block_m, double noise_m, double noise_rel, double window_m);
+  // sided: each block keeps the hits of the two sides of its surface apart (as HitGrid's
+  // set_sides), and a fit along a ray reads the side the ray meets.
+  SurfaceMap(double block_m, double noise_m, double noise_rel, double window_m, bool sided = false);
 
   // Adds the hits of one scan taken from (x, y, psi); beam i points at psi + angle_min + i *
   // increment and is valid when finite and within [range_min, range_max].
@@ -43,8 +45,10 @@ class SurfaceMap {
   // The surface from the blocks around the one holding (qx, qy): k either way, k the nearest
   // whole number to radius_m / side - 1/2 (a square about 2 radius_m wide, at least 3
   // blocks), on the finest level (blocks of block_m, twice, 4, 8 and 16 times that) where
-  // that is at most 5 blocks across.
-  SurfaceFit fit(double qx, double qy, double radius_m) const;
+  // that is at most 5 blocks across. With a ray direction (dx, dy) on a sided map, each block
+  // gives the hits of the side the ray meets, or both where the window holds none of that
+  // side (a face not seen yet); (0, 0): both sides.
+  SurfaceFit fit(double qx, double qy, double radius_m, double dx = 0.0, double dy = 0.0) const;
 
   // Refines the heading of a scan taken at (x, y, psi) by Gauss-Newton steps on the
   // distances of its points to the surfaces fitted around them at the starting pose (the
@@ -60,9 +64,14 @@ class SurfaceMap {
                                    double min_hits, int min_points) const;
 
  private:
-  struct Block {
+  struct Sums {
     double n = 0.0, sx = 0.0, sy = 0.0;       // hits and their summed offset from the block's corner, m
     double txx = 0.0, txy = 0.0, tyy = 0.0;   // summed noise-free neighbourhood scatter, m^2
+    void add(const Sums& o) { n += o.n, sx += o.sx, sy += o.sy, txx += o.txx, txy += o.txy, tyy += o.tyy; }
+  };
+  struct Block {
+    Sums side[2];           // a sided map's two sides (neighbourhood.hpp); side[0] alone on a map without
+    std::uint8_t axis = 0;  // the block's axis code; 0: none yet
   };
   // The blocks of one size, in tiles of 16 x 16 allocated where hits arrive.
   class Level {
@@ -108,8 +117,10 @@ class SurfaceMap {
     bool operator==(const Window& o) const { return level == o.level && bx == o.bx && by == o.by && k == o.k; }
   };
   Window window_of(double qx, double qy, double radius_m) const;
-  SurfaceFit fit_window(const Window& w) const;
+  // The fit over a window; with a ray direction (not both 0) on a sided map, of the side it meets.
+  SurfaceFit fit_window(const Window& w, double dx, double dy) const;
   double noise_m_, noise_rel_, window_m_;
+  bool sided_;
   std::vector<Level> levels_;
 };
 

@@ -281,3 +281,51 @@ def test_virtual_scan_recentre_finds_the_band_middle_past_a_corner_analytic():
     assert cast(5) == pytest.approx(3.005, abs=1e-9)  # converged: further steps change nothing
     with pytest.raises(ValueError, match="recentre"):
         cast(-1)
+
+
+def _two_faced_wall_grid(sided: bool, sides=("west", "east")) -> OccupancyGrid:
+    """A wall 10 cm thick (faces at x = 3.0 and 3.1 m, y from -3 to 3) drawn into a grid from
+    scans at the true poses with the laser's 1.5 % noise: ten from x = 1 m facing east, ten
+    from x = 5.1 m facing west (``sides`` says which are taken)."""
+    from rotornav.world import World
+
+    world = World.from_segments([(3.0, -3.0, 3.1, -3.0), (3.1, -3.0, 3.1, 3.0), (3.1, 3.0, 3.0, 3.0), (3.0, 3.0, 3.0, -3.0)])
+    laser, rng = LaserRangeFinder(), np.random.default_rng(5)
+    grid = OccupancyGrid(sided_hits=sided)
+    for y in np.linspace(-1.0, 1.0, 10):
+        if "west" in sides:
+            grid.integrate(laser.scan(world, Pose2(1.0, y, 0.0), rng), Pose2(1.0, y, 0.0))
+        if "east" in sides:
+            grid.integrate(laser.scan(world, Pose2(5.1, y, math.pi), rng), Pose2(5.1, y, math.pi))
+    return grid
+
+
+def _mean_virtual_range(grid: OccupancyGrid, x: float, psi: float) -> float:
+    """The mean virtual range over rays from (x, y) for 21 y in [-0.5, 0.5] m, along psi,
+    with the matcher's default window and mean shift."""
+    return float(np.mean([grid.virtual_scan(Pose2(x, y, psi), np.array([0.0]), 30.0, window_m=0.06,
+                                            window_rel=0.15, recentre=3)[0] for y in np.linspace(-0.5, 0.5, 21)]))
+
+
+def test_sided_hits_read_each_face_of_a_thick_wall_from_its_own_side():
+    # Analytic: each face is 2.0 m from its sensor line. The depth window at 2 m (0.36 m)
+    # holds both faces' noisy bands (sigma 3 cm each, 10 cm apart): read as one band, the
+    # range lands between them (measured 5.2 and 4.8 cm long from the west and the east); read
+    # by sides, on the near face (measured within 0.14 cm). Tolerance 1.5 cm: the mean of some
+    # 20 noisy hits per ray, and a few times the measured spread over noise seeds.
+    sided, plain = _two_faced_wall_grid(True), _two_faced_wall_grid(False)
+    assert _mean_virtual_range(sided, 1.0, 0.0) == pytest.approx(2.0, abs=0.015)
+    assert _mean_virtual_range(sided, 5.1, math.pi) == pytest.approx(2.0, abs=0.015)
+    assert _mean_virtual_range(plain, 1.0, 0.0) > 2.03  # the far face pulls a one-band reading
+    assert _mean_virtual_range(plain, 5.1, math.pi) > 2.03
+
+
+def test_sided_hits_read_a_face_not_yet_seen_from_the_hits_there():
+    # Only the west face was scanned: a ray from the east meets hits none of which face it,
+    # and reads them (2.1 m to the west face's band) rather than passing through the wall.
+    grid = _two_faced_wall_grid(True, sides=("west",))
+    assert _mean_virtual_range(grid, 5.1, math.pi) == pytest.approx(2.1, abs=0.03)
+    # the count a ray reads: the cell's hits from its own side, or every hit when it has no axis
+    ix, iy = grid.cell_of(3.0, 0.0)
+    assert grid._grid.facing_count(ix, iy, 1.0, 0.0) == grid._grid.count(ix, iy) > 0
+    assert grid._grid.facing_count(ix, iy, -1.0, 0.0) == 0

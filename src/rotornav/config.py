@@ -76,6 +76,7 @@ class GridSettings(_Settings):
     free_margin_m: float = Field(0.1, ge=0, le=1, description="a beam crosses the cells up to this short of its return, m ...")
     free_margin_rel: float = Field(0.12, ge=0, le=1, description="... plus this fraction of its range (8 sigma of a 1.5 % range noise: a wall's own noisy band is not worn away)")
     free_min_incidence_deg: float = Field(20.0, ge=0, lt=90, description="a beam meeting its surface at less than this crosses nothing: it runs along the surface's noisy band before it ends (without this, a warehouse flight was lost at free_ratio 0.15); deg")
+    sided_hits: bool = Field(True, description="each hit also counts for the side of its surface the beam came from, and a virtual ray reads the hits facing it: a wall seen from both sides is two faces, not one band (needs the surface_noise and surface_window settings below); false: one count per cell, as in the paper")
     join_points: int = Field(0, ge=0, le=64, description="> 0: between two consecutive returns of one surface, this many more hits at bearings evenly between theirs and ranges interpolated: a wall seen through sparse beams (1 deg apart at 20 m: 35 cm) is drawn whole, not as dots a virtual ray passes between (the recorded-log preset: 3); 0: one hit per return, as in the paper")
     join_max_step_rel: float = Field(0.05, ge=0, le=10, description="two consecutive returns are one surface when their ranges differ by at most this fraction of the nearer ...")
     join_max_step_m: float = Field(0.05, ge=0, le=10, description="... plus this, m")
