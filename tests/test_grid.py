@@ -325,7 +325,9 @@ def test_sided_hits_read_a_face_not_yet_seen_from_the_hits_there():
     # and reads them (2.1 m to the west face's band) rather than passing through the wall.
     grid = _two_faced_wall_grid(True, sides=("west",))
     assert _mean_virtual_range(grid, 5.1, math.pi) == pytest.approx(2.1, abs=0.03)
-    # the count a ray reads: the cell's hits from its own side, or every hit when it has no axis
-    ix, iy = grid.cell_of(3.0, 0.0)
-    assert grid._grid.facing_count(ix, iy, 1.0, 0.0) == grid._grid.count(ix, iy) > 0
-    assert grid._grid.facing_count(ix, iy, -1.0, 0.0) == 0
+    # Cell by cell: a ray from the west reads every hit of the west face's cells, one from the east none.
+    cells = [grid.cell_of(x, y) for x in np.arange(2.9, 3.1, 0.01) for y in np.arange(-0.5, 0.5, 0.01)]
+    cells = [c for c in cells if grid._grid.count(*c) > 0]
+    assert len(cells) > 100
+    assert all(grid._grid.facing_count(*c, 1.0, 0.0) == grid._grid.count(*c) for c in cells)
+    assert all(grid._grid.facing_count(*c, -1.0, 0.0) == 0 for c in cells)
