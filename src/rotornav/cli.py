@@ -86,18 +86,27 @@ def config(
 
 
 def resolve_world(spec: str, world_seed: int, settings: Settings):
-    """A world from a generator kind or a map file (see rotornav.world.world_from_spec)."""
-    from rotornav.world import world_from_spec
+    """A world from a generator kind, a map file (see rotornav.world.world_from_spec) or a
+    recorded log with reference poses (rotornav.world.world_from_log)."""
+    from rotornav.io.logs import LogFileError, is_log_path, open_log
+    from rotornav.world import world_from_log, world_from_spec
 
     try:
+        if is_log_path(spec):
+            log = open_log(spec)
+            if not log.has_reference:
+                raise UserError(f"{spec}: the log carries no reference poses, so its walls cannot be drawn "
+                                "(a world needs a log with a reference trajectory, as CARMEN's corrected logs)")
+            return world_from_log([r.scan for r in log], [r.reference for r in log], settings.vehicle.radius_m,
+                                  settings.world.log_cell_m, settings.world.log_min_hits, Path(spec).name.split(".")[0])
         return world_from_spec(spec, world_seed, settings.vehicle.radius_m, settings.world.movingai_cell_m)
-    except ValueError as error:
+    except (ValueError, LogFileError) as error:
         raise UserError(str(error)) from None
 
 
 @app.command()
 def world(
-    source: str = typer.Argument(..., metavar="KIND|PATH", help=f"A generator ({', '.join(WORLD_KINDS)}) or a map file (map_server .yaml, Moving AI .map)."),
+    source: str = typer.Argument(..., metavar="KIND|PATH", help=f"A generator ({', '.join(WORLD_KINDS)}), a map file (map_server .yaml, Moving AI .map), or a recorded log with reference poses (CARMEN, ROS bag): the walls its scans hit."),
     world_seed: int = typer.Option(0, "--world-seed", min=0, help="Seed of the generator.", rich_help_panel="World"),
     cell_m: Optional[float] = typer.Option(None, "--cell-m", help="Cell size of a Moving AI map, m [settings: world.movingai_cell_m].", rich_help_panel="World"),
     resolution_m: Optional[float] = typer.Option(None, "--resolution", help="Pixel size of world.pgm, m [settings: world.map_resolution_m].", rich_help_panel="Output"),
@@ -108,7 +117,11 @@ def world(
 
     Writes world.yaml + world.pgm (ROS map_server), world.png (walls, start and goal)
     and config.yaml. A map file gets a default start and goal: two far-apart points of
-    its largest free region.
+    its largest free region. A log's world has the cells its returns hit often enough at
+    its reference poses as walls (world.log_cell_m, world.log_min_hits), its start at the
+    log's first pose and its goal at the pose farthest from it.
+
+    Example: rotornav world intel-corrected.log.gz --out intel_world
     """
     from rotornav.io.runs import make_run_dir
     from rotornav.viz import plot_world
@@ -127,6 +140,16 @@ def world(
     typer.echo(f"world     {w.name}: {len(w)} wall segments, {xmax - xmin:.2f} x {ymax - ymin:.2f} m")
     typer.echo(f"start     x={w.start.x:.2f} y={w.start.y:.2f} psi={math.degrees(w.start.psi):.1f} deg")
     typer.echo(f"goal      x={w.goal[0]:.2f} y={w.goal[1]:.2f}")
+    if w.doors:
+        margin = settings.mission.safety_margin_m
+        tight = [d for d in w.doors if not d.passable(settings.vehicle.radius_m, margin)]
+        shut = [d for d in w.doors if not d.passable(settings.vehicle.radius_m)]
+        widths = [d.width_m for d in w.doors]
+        typer.echo(f"doors     {len(w.doors)}, {min(widths):.2f} to {max(widths):.2f} m wide; {len(shut)} too narrow for the "
+                   f"rotor, {len(tight)} for the rotor with the {margin} m safety margin")
+        for d in tight:
+            typer.echo(f"          {d.width_m:.2f} m at x={d.x:.2f} y={d.y:.2f}: "
+                       f"{'too narrow for the rotor' if d in shut else 'the rotor passes without its margin'}")
     for name in ("world.yaml", "world.pgm", "world.png", "config.yaml"):
         typer.echo(f"wrote     {folder / name}")
 

@@ -150,7 +150,7 @@ def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, see
     def fuse_match(match) -> Pose2:  # what the scan alone says of the position, fused with the prediction
         return est.correct_kalman(*match.scan_measurement(settings.slam.matcher.prior_points))
     slam = Slam(settings.slam, settings.grid)
-    planner = PathPlanner(settings.planner, radius + m.safety_margin_m)
+    planner = PathPlanner(settings.planner, radius + m.safety_margin_m, rotor_radius_m=radius)
     try:
         optimal = optimal_length(world, (start.x, start.y), goal, radius)
     except NoPathError:

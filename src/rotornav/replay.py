@@ -26,7 +26,10 @@ LOG_PRESET = {
     # No surface evidence and no heading refinement on it: one-degree beams leave a
     # neighbourhood a few returns metres apart. With it (its noise set to 1 cm), aces matched
     # 96.8 % instead of 98.6 % (RPE 3.24 -> 3.66 cm) and mit-csail's ATE went from 0.13 to 9.5 m.
-    "grid": {"cell_m": 0.02, "free_ratio": 0.0, "join_points": 3, "surface_block_m": 0.0},
+    # No sided hits: from a few returns a degree apart a neighbourhood's normal is poor, and
+    # with them aces's RPE went from 3.24 to 3.53 cm (3.50 with the normals' noise set to 1 cm)
+    # and each of its steps turned 0.3 cm sideways against the reference (0.01 cm without).
+    "grid": {"cell_m": 0.02, "free_ratio": 0.0, "join_points": 3, "surface_block_m": 0.0, "sided_hits": False},
     "slam": {
         "max_error": 1.5,
         "min_inliers": 30,

@@ -54,6 +54,14 @@ def stamps_usable(stamps) -> bool:
 
 
 BAG_SUFFIXES = (".bag", ".mcap", ".db3")
+CARMEN_SUFFIXES = (".log", ".clf")
+
+
+def is_log_path(path: str | Path) -> bool:
+    """True when ``path`` names a laser log open_log reads (by its name, or a bag folder)."""
+    path = Path(path)
+    name = path.name.lower().removesuffix(".gz")
+    return name.endswith(BAG_SUFFIXES + CARMEN_SUFFIXES) or (path.is_dir() and (path / "metadata.yaml").exists())
 
 
 def open_log(path: str | Path, topic: str | None = None, range_max_m: float | None = None) -> LaserLog:
@@ -67,7 +75,7 @@ def open_log(path: str | Path, topic: str | None = None, range_max_m: float | No
         from rotornav.io.bags import read_bag
 
         return read_bag(path, topic)
-    if name.endswith((".log", ".clf")):
+    if name.endswith(CARMEN_SUFFIXES):
         from rotornav.io.carmen import read_carmen
 
         return read_carmen(path, range_max_m)

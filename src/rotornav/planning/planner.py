@@ -52,9 +52,17 @@ class PathPlanner:
     vehicle's radius plus a margin. Keeps its A* path between cycles and runs A* again only
     when a new obstacle blocks it or the vehicle left it."""
 
-    def __init__(self, settings: PlannerSettings | None = None, radius_m: float = 0.276) -> None:
+    def __init__(self, settings: PlannerSettings | None = None, radius_m: float = 0.276,
+                 rotor_radius_m: float | None = None) -> None:
+        """``radius_m``: the disc planned for (the rotor's with a safety margin); with
+        ``rotor_radius_m`` (smaller), a place too tight for that disc is tried for the rotor
+        alone before the goal is declared out of reach: a 0.8 m door leaves a 0.55 m rotor
+        12 cm a side, less than a margin and the A* cells' rounding take."""
         self.settings = settings if settings is not None else PlannerSettings()
         self.radius_m = radius_m
+        if rotor_radius_m is not None and not 0 < rotor_radius_m <= radius_m:
+            raise ValueError(f"rotor_radius_m must lie in (0, radius_m = {radius_m}], got {rotor_radius_m}")
+        self.rotor_radius_m = rotor_radius_m
         self.field = PotentialField(self.settings)
         self.replans = 0
         self.blocked_replans = 0  # of them, those forced by a new obstacle across the path
@@ -140,10 +148,14 @@ class PathPlanner:
         left = self._path is not None and np.min(np.hypot(*(self._path - [pose.x, pose.y]).T)) > 2 * coarse.cell_m
         if self._path is None or blocked_before or left:
             # With the margin; then the bare disc; then only cells hit four times as often
-            # (stray far hits filtered): the goal is out of reach when even that has no path.
+            # (stray far hits filtered); then the rotor alone: the goal is out of reach when
+            # even that has no path.
             self._path = None
             have = self._grid_args  # the grids raw and coarse were made with
-            for margin, hits in ((None, s.obstacle_hits), (0.0, s.obstacle_hits), (0.0, 4 * s.obstacle_hits)):
+            tries = [(None, s.obstacle_hits), (0.0, s.obstacle_hits), (0.0, 4 * s.obstacle_hits)]
+            if self.rotor_radius_m is not None and self.rotor_radius_m < self.radius_m:
+                tries.append((self.rotor_radius_m - self.radius_m, 4 * s.obstacle_hits))
+            for margin, hits in tries:
                 if (margin, hits) != have:
                     raw, coarse = self.coarse_grid(grid, pose, goal, margin, hits)
                     have = (margin, hits)

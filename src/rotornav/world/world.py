@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -11,15 +12,31 @@ from rotornav import _core
 from rotornav.geometry import Pose2
 
 
+class Door(NamedTuple):
+    """A door of a generated building: the middle of its opening (global frame, m), its clear
+    width (m), and whether it lies along y (in a wall of constant x)."""
+
+    x: float
+    y: float
+    width_m: float
+    along_y: bool
+
+    def passable(self, radius_m: float, margin_m: float = 0.0) -> bool:
+        """True when a disc of ``radius_m`` with ``margin_m`` on either side fits through."""
+        return self.width_m >= 2.0 * (radius_m + margin_m)
+
+
 @dataclass(frozen=True, eq=False)
 class World:
     """Walls as segments (N x 4 array of x0, y0, x1, y1 in m, global frame), with an
-    optional default start pose and goal point for the vehicle."""
+    optional default start pose and goal point for the vehicle, and the doors a generator
+    drew (none for a world from a file)."""
 
     segments: np.ndarray
     start: Pose2 | None = None
     goal: tuple[float, float] | None = None
     name: str = "world"
+    doors: tuple[Door, ...] = ()
     _index: _core.SegmentIndex = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -45,14 +62,14 @@ class World:
 
     def __reduce__(self):
         # The C++ index is rebuilt on unpickling, so worlds can be sent to worker processes.
-        return (World, (self.segments, self.start, self.goal, self.name))
+        return (World, (self.segments, self.start, self.goal, self.name, self.doors))
 
     def __len__(self) -> int:
         return len(self.segments)
 
     def with_endpoints(self, start: Pose2 | None, goal) -> World:
         """The same walls with another start pose and goal."""
-        return World(self.segments, start, goal, self.name)
+        return World(self.segments, start, goal, self.name, self.doors)
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
