@@ -40,7 +40,7 @@ def hit_counts(scans: Sequence[LaserScan], poses: Sequence[Pose2], cell_m: float
     return counts, x0, y0
 
 
-def world_from_log(scans: Sequence[LaserScan], poses: Sequence[Pose2], radius_m: float, cell_m: float = 0.05,
+def world_from_log(scans: Sequence[LaserScan], poses: Sequence[Pose2], radius_m: float, cell_m: float = 0.03,
                    min_hits: int = 3, name: str = "log") -> World:
     """The walls a log's scans hit at its reference poses: cells of ``cell_m`` hit at least
     ``min_hits`` times are wall (fewer: people walking by, noise), outlined as segments.
