@@ -19,7 +19,8 @@ LASER = LaserRangeFinder()
 
 @pytest.fixture(scope="module")
 def scene():
-    """A truth pose in an office room, a grid mapped from three noiseless scans near it."""
+    """A truth pose in an office room (walls with two faces, a desk, a table and a chair on
+    legs), a grid mapped from three noiseless scans near it."""
     world = generate("office", 3)
     truth = Pose2(world.start.x + 0.3, world.start.y + 0.5, 1.2)
     grid = OccupancyGrid()
@@ -52,11 +53,12 @@ def test_plain_algorithm_one_is_kept_and_works_close_in(scene):
     world, truth, grid = scene
     scan = LASER.scan(world, truth)
     plain = ScanMatcher(recasts=0, coarse_xy_m=0, coarse_psi_deg=0, virtual_window_m=0, virtual_window_rel=0)
-    # One virtual scan at the guess, first-cell ranges: still within 5 mm and 0.2 deg from
-    # guesses 0.1 m and 4 deg off (measured 2.9 mm, 0.094 deg) ...
+    # One virtual scan at the guess, first-cell ranges: still within 8 mm and 0.2 deg from
+    # guesses 0.1 m and 4 deg off (measured 6.4 mm, 0.019 deg; 2.9 mm in a room without
+    # furniture: first cells on a chair's legs) ...
     shifts = list(itertools.product((-0.1, 0.0, 0.1), (-0.1, 0.0, 0.1), (-4.0, 0.0, 4.0)))
     m, deg = worst_error(plain, scan, truth, grid, shifts)
-    assert m < 0.005 and deg < 0.2
+    assert m < 0.008 and deg < 0.2
     result = plain.match(scan, truth, grid)
     assert result.passes == 1 and result.coarse_score == -1
     # ... and re-casting makes it more accurate.
@@ -351,11 +353,15 @@ def test_branch_and_bound_equals_scoring_every_lattice_pose(scene):
         guess = truth.compose(Pose2(dx, dy, math.radians(dpsi)))
         bnb, _ = coarse_search(grid, scan, guess, s, 5)
         brute, _ = coarse_search(grid, scan, guess, s, 0)
+        # The same best score: the score is that of the pose returned, so its pose is a best
+        # one (two may tie where the prior outweighs the scan: 20 deg off, the heading prior
+        # alone costs 1.2, more than any pose's likelihood).
         assert bnb.coarse_score == pytest.approx(brute.coarse_score, abs=1e-6)
-        assert (bnb.x, bnb.y, bnb.psi) == pytest.approx((brute.x, brute.y, brute.psi), abs=1e-9)
-        # And the search from there lands on the truth (5 mm, 0.1 deg: the shifts test's bounds).
-        d = truth.between(Pose2(bnb.x, bnb.y, bnb.psi))
-        assert math.hypot(d.x, d.y) < 0.005 and abs(math.degrees(d.psi)) < 0.1
+        if prior * (1 + dpsi**2 / 100) < 0.5:  # the truth's prior cost below half its likelihood: it wins
+            assert (bnb.x, bnb.y, bnb.psi) == pytest.approx((brute.x, brute.y, brute.psi), abs=1e-9)
+            # And the search from there lands on the truth (5 mm, 0.1 deg: the shifts test's bounds).
+            d = truth.between(Pose2(bnb.x, bnb.y, bnb.psi))
+            assert math.hypot(d.x, d.y) < 0.005 and abs(math.degrees(d.psi)) < 0.1
 
 
 def test_refinement_stays_in_its_trust_region(scene):
@@ -527,24 +533,24 @@ def test_scan_share_is_small_along_a_corridor_and_near_one_in_a_room(scene):
 
 def test_prior_leaves_a_well_posed_match_to_the_scan(scene):
     """In an office room every direction is observed: a 1 cm prior on a guess 3 cm off pulls
-    the match by little. Tolerance: within 5 mm of the truth, as without a prior (measured:
-    3.3 and 3.7 mm)."""
+    the match by little. Tolerance: within 7 mm of the truth, with or without a prior
+    (measured: 5.5 and 4.2 mm; 3.3 and 3.7 in a room without furniture)."""
     world, truth, grid = scene
     scan = LASER.scan(world, truth, np.random.default_rng(5))
     guess = Pose2(truth.x + 0.03, truth.y - 0.02, truth.psi + math.radians(1.0))
     with_prior = ScanMatcher().match(scan, guess, grid, guess_cov=1e-4 * np.eye(2))
     without = ScanMatcher().match(scan, guess, grid)
     for r in (with_prior, without):
-        assert math.hypot(r.pose.x - truth.x, r.pose.y - truth.y) < 0.005
+        assert math.hypot(r.pose.x - truth.x, r.pose.y - truth.y) < 0.007
 
 
 def test_replay_starts_a_new_map_when_the_pose_is_lost():
-    """A log whose scans jump 6 m and 135 deg halfway (beyond the coarse start's 1.5 m).
-    Without restarts the scans after it fail, then lock on to the old map in a wrong place
-    (measured: a 1.2 m jump between two "matched" scans); with restart_after = 1 a new map
-    begins after the first failure, and the relative poses after it are right: within 10 cm
-    and 2 deg while the new map holds its first few scans (measured at most 7.7 cm and 1.7
-    deg), within 2.5 cm and 0.5 deg from the seventh on (measured 2.2 cm and 0.36 deg)."""
+    """A log whose scans jump 37 m and 90 deg halfway (from the start room to the corridor's far
+    end; beyond the coarse start's 1.5 m). Without restarts the scans after it lock on to the
+    old map in a wrong place (measured: a 0.53 m error between two "matched" scans); with
+    restart_after = 1 a new map begins after the first failure, and the relative poses after it
+    are right: within 10 cm and 2 deg while the new map holds its first few scans, within 2.5
+    cm and 0.5 deg from the seventh on (measured at most 0.8 cm and 0.21 deg throughout)."""
     import copy
     from pathlib import Path
 
@@ -557,7 +563,7 @@ def test_replay_starts_a_new_map_when_the_pose_is_lost():
     laser = LaserRangeFinder(fov_deg=180, increment_deg=1.0, range_noise=0.003)
     rng = np.random.default_rng(0)
     route = lap_poses(world, 0.05)
-    poses = route[:30] + route[200:230]  # the jump: 6.3 m and 135 deg
+    poses = route[:30] + route[800:830]  # the jump: 37 m and 90 deg
     records = [LogRecord(laser.scan(world, p, rng, stamp=0.5 * k), p) for k, p in enumerate(poses)]
     log = LaserLog(Path("jump.log"), records)
     runs = {}
@@ -587,16 +593,17 @@ def test_replay_starts_a_new_map_when_the_pose_is_lost():
 
 
 def test_a_search_that_slides_along_a_corridor_is_checked_by_the_coarse_start():
-    """Office seed 1, 800 scans, with the coarse start only after a search from the guess
-    (0.2 m off at most) that ends above coarse_skip_error: near scan 775 that search slides
-    along a corridor with a low mean error, since that error averages over the points both
-    scans cover (measured: 96 cm off). coarse_if_moved_m (0.3 m) sends such a result
-    through the coarse start, and the largest error stays under 10 cm (measured 5.6 cm), as
-    it does with the coarse start on every match, the default (measured 6.1 cm). The first
-    two leave out the retry of the coarse start's runners-up (coarse_retry_error), which
-    changes the flight before scan 775 enough that the slide is not met there."""
+    """Office seed 0, 800 scans, with the coarse start only after a search from the guess
+    (0.2 m off at most) that ends above coarse_skip_error: that search slides along a corridor
+    with a low mean error, since that error averages over the points both scans cover
+    (measured: 71 cm off). coarse_if_moved_m (0.3 m) sends such a result through the coarse
+    start, and the largest error stays under 10 cm (measured 7.5 cm), as it does with the
+    coarse start on every match, the default (measured 8.1 cm). The first two leave out the
+    retry of the coarse start's runners-up (coarse_retry_error). Of office seeds 0 to 7, 0, 5
+    and 7 slide so (by 71, 36 and 84 cm) and all three are held under 6 cm by either check
+    but seed 0's 7.5 cm."""
     def largest_error(**matcher):
-        r = slam_flight(800, world_seed=1, settings=SlamSettings(matcher=MatcherSettings(**matcher)))
+        r = slam_flight(800, world_seed=0, settings=SlamSettings(matcher=MatcherSettings(**matcher)))
         assert r["matched"] == 800
         return r["position_max_m"]
     assert largest_error(coarse_skip_error=0.9, coarse_if_moved_m=0, coarse_retry_error=0) > 0.3

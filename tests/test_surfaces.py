@@ -72,7 +72,7 @@ def test_surface_fit_sums_the_hits_of_its_blocks(radius_m):
     # The fit's hit count and mean against the scan's own end points that lie in the blocks
     # of its window: the block sums, their offsets and the choice of level.
     rng = np.random.default_rng(2)
-    world = generate("office", 1)
+    world = two_rooms()
     pose = Pose2(world.start.x, world.start.y, 0.3)
     grid = OccupancyGrid(GridSettings(surface_block_m=0.04))
     scan = LASER.scan(world, pose, rng)
@@ -90,6 +90,18 @@ def test_surface_fit_sums_the_hits_of_its_blocks(radius_m):
         assert mx == pytest.approx(hx[inside].mean(), abs=1e-9) and my == pytest.approx(hy[inside].mean(), abs=1e-9)
 
 
+def two_rooms():
+    """Two rooms of walls 0.15 m thick (every wall with two faces), 6 x 4.5 m, split at x = 3.5
+    by a wall with a 1 m door: straight surfaces only (the generators' rooms hold furniture,
+    whose small posts have none); start at (1.7, 2.3)."""
+    from rotornav.world.generators import _Builder
+
+    b = _Builder(np.random.default_rng(0), (0.15, 0.15))
+    b.outline(0.0, 0.0, 6.0, 4.5)
+    b.wall_with_doors(3.5, 0.0, 4.5, [(2.8, 3.8)], horizontal=False)
+    return b.world(Pose2(1.7, 2.3, math.pi / 2), (5.0, 2.0), "two-rooms")
+
+
 def refine(grid, scan, pose, steps=2):
     s = MatcherSettings()
     psi, used = grid._surfaces.refine_heading(
@@ -102,10 +114,10 @@ def refine(grid, scan, pose, steps=2):
 def test_heading_refinement_recovers_a_turned_heading():
     # Maps of 20 noisy scans at the true pose (three draws), five noisy scans from there
     # each, the heading handed over 0.3 deg off: the Gauss-Newton steps take it back to the
-    # truth within the scan's own noise. Measured: 0.052 deg RMS over the 15 (the search
-    # alone: 0.07), 0.124 at most, and within 0.012 deg of the refinement from the truth
+    # truth within the scan's own noise. Measured: 0.047 deg RMS over the 15 (the search
+    # alone: 0.07), 0.094 at most, and within 0.008 deg of the refinement from the truth
     # (the surfaces are looked up at the heading handed over).
-    world = generate("office", 2)
+    world = two_rooms()
     truth = Pose2(world.start.x + 0.2, world.start.y + 0.3, 0.7)
     turned = Pose2(truth.x, truth.y, truth.psi + math.radians(0.3))
     errors = []

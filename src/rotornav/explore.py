@@ -86,7 +86,8 @@ def explore(world, start: Pose2, goal, settings: Settings, rng: np.random.Genera
     # No scan matching here (the position is perfect), so no free-space crossings to count:
     # the planner reads the raw hits.
     grid = grid_from_world(world, settings) if known_map else OccupancyGrid(settings.grid.model_copy(update={"free_ratio": 0.0}))
-    planner = PathPlanner(s, radius)
+    # The disc the mission plans for: the rotor with its safety margin, the rotor alone where that is too wide.
+    planner = PathPlanner(s, radius + settings.mission.safety_margin_m, rotor_radius_m=radius)
     pose, t, speed = start, 0.0, 0.0
 
     def look(at: Pose2) -> None:

@@ -3,8 +3,8 @@
 Buildings as they are: every wall is a closed polygon with two faces and two ends, its
 thickness drawn per wall (``WorldSettings.wall_thickness_m``, default 0.10 to 0.25 m); doors
 are 0.8 to 1.2 m wide (the Blade SR's rotor is 0.552 m across); rooms hold desks, tables and
-chairs (their legs small posts) and cabinets; halls hold columns, shelves and partitions at
-any angle; halls and corridors run up to 60 m. Every generator returns a World with its
+chairs (their legs small posts) and cabinets; halls hold columns, pallet racks (uprights and
+loads, bays left empty) and partitions at any angle; halls and corridors run up to 60 m. Every generator returns a World with its
 doors listed and a default start pose and goal that are free for the vehicle's disc and
 connected to each other.
 """
@@ -217,9 +217,24 @@ def _runs(present: np.ndarray) -> list[tuple[int, int]]:
     return out
 
 
+def _rack(b: _Builder, rng: np.random.Generator, x0: float, x1: float, y0: float, depth: float) -> None:
+    """A pallet rack from x0 to x1 along x, ``depth`` deep from y0: uprights (8 cm square
+    posts) on both faces every bay of 2.4 to 3 m, and in each bay a load (a pallet box set
+    back 0 to 15 cm from either face) or, one bay in five, nothing: the laser sees through."""
+    cuts = _partition(rng, x1 - x0, 2.4, 3.0) + x0
+    for x in cuts:
+        for y in (y0, y0 + depth - 0.08):
+            b.rect(float(x) - 0.04, y, float(x) + 0.04, y + 0.08)
+    for a, c in zip(cuts[:-1], cuts[1:]):
+        if rng.random() < 0.2:
+            continue
+        front, back = rng.uniform(0.0, 0.15, size=2)
+        b.rect(float(a) + 0.1, y0 + front, float(c) - 0.1, y0 + depth - back)
+
+
 def warehouse(rng: np.random.Generator, b: _Builder) -> World:
-    """A hall of up to 60 m with rows of shelves along x, aisles between them, a few cross
-    aisles, and round columns along the walls. Start at the west end, goal at the east end."""
+    """A hall of up to 60 m with rows of pallet racks along x, aisles between them, a few
+    cross aisles, and round columns along the walls. Start at the west end, goal at the east end."""
     length = rng.uniform(20.0, 60.0)
     shelf, aisle = rng.uniform(0.8, 1.2), rng.uniform(1.6, 2.4)
     n_rows = int(rng.integers(3, 6))
@@ -233,7 +248,7 @@ def warehouse(rng: np.random.Generator, b: _Builder) -> World:
         x = x_lo
         for g0, g1 in [*gaps, (x_hi, x_hi)]:
             if g0 - x > 0.5:
-                b.rect(x, y0, g0, y0 + shelf)
+                _rack(b, rng, x, g0, y0, shelf)
             x = max(x, g1)
     for x in np.arange(rng.uniform(4.0, 8.0), length - 4.0, rng.uniform(6.0, 10.0)):  # columns in the walls' line
         r = rng.uniform(0.15, 0.25)
