@@ -32,8 +32,10 @@ def check_world(world, radius):
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_fifty_seeds_free_and_connected(kind):
-    for seed in range(50):
+def test_twelve_seeds_free_and_connected(kind):
+    # Twelve seeds: the brute-force raster costs a distance per point and wall segment, and a
+    # furnished 60 m office has over a thousand segments (fifty seeds took 137 s).
+    for seed in range(12):
         check_world(generate(kind, seed), DEFAULT_RADIUS_M)
 
 

@@ -179,6 +179,7 @@ class PlannerSettings(_Settings):
     dt_s: float = Field(0.05, gt=0, le=1, description="integration step of the particle, s")
     max_field_steps: int = Field(1500, ge=10, le=100000, description="a field trajectory ends after this many steps")
     turn_in_hover_deg: float = Field(60.0, gt=0, le=180, description="when the way on lies more than this off the heading, stop and turn in hover (the paper's regime 4)")
+    squeeze_ratio: float = Field(0.7, ge=0, le=1, description="with the rotor alone as a last try: a path it fits is taken when shorter than this times the path with the margin (a narrow door against a detour through unknown space); 0: only when no other")
 
 
 class VehicleSettings(_Settings):

@@ -155,7 +155,7 @@ class PathPlanner:
             tries = [(None, s.obstacle_hits), (0.0, s.obstacle_hits), (0.0, 4 * s.obstacle_hits)]
             if self.rotor_radius_m is not None and self.rotor_radius_m < self.radius_m:
                 tries.append((self.rotor_radius_m - self.radius_m, 4 * s.obstacle_hits))
-            for margin, hits in tries:
+            for k, (margin, hits) in enumerate(tries):
                 if (margin, hits) != have:
                     raw, coarse = self.coarse_grid(grid, pose, goal, margin, hits)
                     have = (margin, hits)
@@ -164,6 +164,15 @@ class PathPlanner:
                     break
                 except NoPathError:
                     continue
+            if self._path is not None and self._grid_args != tries[-1] and self.rotor_radius_m is not None and s.squeeze_ratio > 0:
+                # A narrow door the rotor alone fits may spare a long way round through unknown space.
+                tight_raw, tight = self.coarse_grid(grid, pose, goal, *tries[-1])
+                try:
+                    squeezed = self._astar(tight_raw, tight, pose, goal)
+                    if _length(squeezed) < s.squeeze_ratio * _length(self._path):
+                        self._path, self._grid_args, raw, coarse = squeezed, tries[-1], tight_raw, tight
+                except NoPathError:
+                    pass
             if self._path is None:
                 return Plan("unreachable", "the known map leaves no way to the goal for the vehicle's disc", empty,
                             None, None, True, coarse=coarse)
@@ -191,6 +200,11 @@ class PathPlanner:
             # curve sweeps a wall: the waypoint is in sight of the disc, so fly the line slowly.
             path = straight_path(pose, target, 0.5 * s.max_speed_mps, s.dt_s)
         return Plan("flying", "", self._path.copy(), target, path, replanned, coarse=coarse)
+
+
+def _length(path: np.ndarray) -> float:
+    """Length of a polyline (K x 2, m)."""
+    return float(np.hypot(*np.diff(path, axis=0).T).sum())
 
 
 def straight_path(pose: Pose2, target, speed_mps: float, dt_s: float) -> FieldPath:
