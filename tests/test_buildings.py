@@ -148,3 +148,27 @@ def test_world_from_a_log_covers_its_reference_path_in_free_space(shared_data):
 def test_world_from_a_log_refuses_a_log_without_poses():
     with pytest.raises(ValueError, match="one reference pose per scan"):
         world_from_log([], [], ROTOR)
+
+
+def test_a_narrow_door_is_taken_rather_than_a_long_way_round():
+    # Known: one wall, 24 m long, with a 0.8 m door in it; the rest unknown (free to A*). With
+    # the margin the door is shut and the way runs round the wall's end, 12 m off; the rotor
+    # alone fits the door. planner.squeeze_ratio (0.7) takes the door when its way is shorter
+    # than 0.7 times the way round: a straight 5 m here (the A* cells' stairs add a little).
+    b = _Builder(np.random.default_rng(0), (0.15, 0.15))
+    b.wall_with_doors(4.0, -10.0, 14.0, [(1.6, 2.4)], horizontal=False)
+    world = b.world(Pose2(1.5, 2.0, 0.0), (6.5, 2.0), "wall")
+    laser, grid = LaserRangeFinder(), OccupancyGrid()
+    for x in (1.0, 2.0, 6.0, 7.0):
+        for y in np.arange(-9.0, 13.5, 1.5):
+            for psi in (0.0, math.pi):
+                p = Pose2(x, float(y), psi)
+                grid.integrate(laser.scan(world, p), p)
+
+    def length(squeeze_ratio):
+        planner = PathPlanner(PlannerSettings(squeeze_ratio=squeeze_ratio), ROTOR + MARGIN, rotor_radius_m=ROTOR)
+        path = planner.step(grid, world.start, world.goal).waypoints
+        return float(np.hypot(*np.diff(path, axis=0).T).sum())
+
+    assert length(0.7) < 5.6
+    assert length(0.0) > 20.0
