@@ -47,7 +47,8 @@ def build_world(label: str, folder: str):
         name = label[4:]
         log = open_log(DATA / f"{name}-corrected.log.gz")
         return world_from_log([r.scan for r in log], [r.reference for r in log], settings.vehicle.radius_m,
-                              settings.world.log_cell_m, settings.world.log_min_hits, name)
+                              settings.world.log_cell_m, settings.world.log_min_hits, name,
+                              settings.world.map_straighten_px)
     source = label.removeprefix("file:")
     kind, seed = source.rsplit("-", 1)
     world = generate(kind, int(seed), settings.vehicle.radius_m)

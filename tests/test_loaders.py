@@ -61,9 +61,10 @@ def test_map_server_write_then_read_gives_the_same_walls(tmp_path):
     res = 0.05
     write_world_map(world, tmp_path / "world.yaml", res)
     back = load(tmp_path / "world.yaml")
-    # The walls became one-pixel bands: every original wall point is within one pixel
-    # diagonal of a loaded wall and back (a symmetric Hausdorff bound).
-    bound = res * math.sqrt(2) + 1e-9
+    # The walls became one-pixel bands, their outlines straightened to within a pixel
+    # (map_straighten_px): every original wall point is within one pixel diagonal and that
+    # pixel of a loaded wall and back (a symmetric Hausdorff bound).
+    bound = res * (math.sqrt(2) + 1.0) + 1e-9
     p = sample_points(world.segments, res / 4)
     assert brute_point_distances(back.segments, p[:, 0], p[:, 1]).max() <= bound
     q = sample_points(back.segments, res / 4)

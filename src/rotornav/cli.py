@@ -98,8 +98,10 @@ def resolve_world(spec: str, world_seed: int, settings: Settings):
                 raise UserError(f"{spec}: the log carries no reference poses, so its walls cannot be drawn "
                                 "(a world needs a log with a reference trajectory, as CARMEN's corrected logs)")
             return world_from_log([r.scan for r in log], [r.reference for r in log], settings.vehicle.radius_m,
-                                  settings.world.log_cell_m, settings.world.log_min_hits, Path(spec).name.split(".")[0])
-        return world_from_spec(spec, world_seed, settings.vehicle.radius_m, settings.world.movingai_cell_m)
+                                  settings.world.log_cell_m, settings.world.log_min_hits, Path(spec).name.split(".")[0],
+                                  settings.world.map_straighten_px)
+        return world_from_spec(spec, world_seed, settings.vehicle.radius_m, settings.world.movingai_cell_m,
+                               settings.world.map_straighten_px)
     except (ValueError, LogFileError) as error:
         raise UserError(str(error)) from None
 

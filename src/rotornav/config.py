@@ -305,6 +305,7 @@ class WorldSettings(_Settings):
     wall_thickness_m: tuple[float, float] = Field((0.10, 0.25), description="generated walls are drawn this thick, each wall's thickness uniform in the range, m; (0, 0): walls of one face, as before")
     movingai_cell_m: float = Field(0.5, gt=0, le=100, description="side of a Moving AI .map cell, m")
     map_resolution_m: float = Field(0.05, ge=0.001, le=10, description="pixel size of written map images, m")
+    map_straighten_px: float = Field(1.0, ge=0, le=10, description="a map_server image's wall outlines are simplified to within this many pixels: a diagonal wall's pixel stairs become one straight wall (office and dead-end laps from map files: 7 to 8.5 cm RMS with the stairs, 1.5 to 2.2 straightened, as the generator's); 0: the pixel edges")
     log_cell_m: float = Field(0.03, ge=0.005, le=1, description="a world from a recorded log: its walls are the cells of this side, m (intel: the walls 3.2 cm before the returns, median; 6.5 at 5 cm) ...")
     log_min_hits: int = Field(3, ge=1, le=10000, description="... that the log's returns hit at least this often at its reference poses (fewer: people, noise)")
 

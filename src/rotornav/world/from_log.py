@@ -9,7 +9,7 @@ import numpy as np
 
 from rotornav.geometry import Pose2
 from rotornav.sensors.laser import LaserScan
-from rotornav.world.loaders import walls_from_occupancy
+from rotornav.world.contours import straight_walls
 from rotornav.world.raster import free_raster
 from rotornav.world.world import World
 
@@ -41,9 +41,10 @@ def hit_counts(scans: Sequence[LaserScan], poses: Sequence[Pose2], cell_m: float
 
 
 def world_from_log(scans: Sequence[LaserScan], poses: Sequence[Pose2], radius_m: float, cell_m: float = 0.03,
-                   min_hits: int = 3, name: str = "log") -> World:
+                   min_hits: int = 3, name: str = "log", straighten_px: float = 1.0) -> World:
     """The walls a log's scans hit at its reference poses: cells of ``cell_m`` hit at least
-    ``min_hits`` times are wall (fewer: people walking by, noise), outlined as segments.
+    ``min_hits`` times are wall (fewer: people walking by, noise), outlined as segments and the
+    outlines simplified to within ``straighten_px`` cells (as a map file's, contours.straight_walls).
     Start: the first reference pose free for a disc of ``radius_m``, heading as logged; goal:
     the reference pose farthest from it along the disc's free space (4-connected steps).
     Raises ValueError without poses, or when no two of them are connected for the disc."""
@@ -52,7 +53,7 @@ def world_from_log(scans: Sequence[LaserScan], poses: Sequence[Pose2], radius_m:
     if not (cell_m > 0) or min_hits < 1:
         raise ValueError(f"cell_m must be positive and min_hits at least 1, got {cell_m} and {min_hits}")
     counts, x0, y0 = hit_counts(scans, poses, cell_m)
-    world = World(walls_from_occupancy(counts >= min_hits, cell_m, x0, y0), name=name)
+    world = World(straight_walls(counts >= min_hits, cell_m, x0, y0, tol_px=straighten_px), name=name)
     px, py = np.array([p.x for p in poses]), np.array([p.y for p in poses])
     free = world.disc_free(px, py, radius_m)
     if not free.any():

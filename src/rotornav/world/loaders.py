@@ -91,16 +91,26 @@ def read_movingai(path: str | Path) -> np.ndarray:
     return ~passable
 
 
-def load(path: str | Path, cell_m: float = 0.5) -> World:
-    """A world from a map file: map_server ``.yaml`` (with its PGM/PNG image) or Moving AI
-    ``.map`` (cells of ``cell_m`` m, lower-left corner at the origin, outside blocked)."""
+def load(path: str | Path, cell_m: float = 0.5, straighten_px: float | None = None) -> World:
+    """A world from a map file: map_server ``.yaml`` (with its PGM/PNG image; its outlines
+    simplified to within ``straighten_px`` pixels, default WorldSettings.map_straighten_px)
+    or Moving AI ``.map`` (cells of ``cell_m`` m, lower-left corner at the origin, outside
+    blocked; its cells are the truth, their edges are kept)."""
+    from rotornav.config import WorldSettings
+    from rotornav.world.contours import straight_walls
+
     path = Path(path)
+    if straighten_px is None:
+        straighten_px = WorldSettings().map_straighten_px
     if not path.exists():
         raise MapFileError(f"{path}: no such file")
     suffix = path.suffix.lower()
     if suffix in (".yaml", ".yml"):
         m = read_map(path)
-        segments = walls_from_occupancy(m.occupied, m.resolution_m, m.origin_x, m.origin_y, m.origin_yaw)
+        if straighten_px > 0:
+            segments = straight_walls(m.occupied, m.resolution_m, m.origin_x, m.origin_y, m.origin_yaw, straighten_px)
+        else:
+            segments = walls_from_occupancy(m.occupied, m.resolution_m, m.origin_x, m.origin_y, m.origin_yaw)
         return World(segments, name=path.stem)
     if suffix == ".map":
         if not (cell_m > 0):
@@ -127,7 +137,8 @@ def write_world_map(world: World, yaml_path: str | Path, resolution_m: float = 0
     return write_map(yaml_path, occupied, resolution_m, (x0, y0))
 
 
-def world_from_spec(spec: str, seed: int = 0, radius_m: float = 0.276, movingai_cell_m: float = 0.5) -> World:
+def world_from_spec(spec: str, seed: int = 0, radius_m: float = 0.276, movingai_cell_m: float = 0.5,
+                    straighten_px: float | None = None) -> World:
     """A world from a generator kind (with ``seed``) or a map file path; a map file gets
     default endpoints (two far-apart points of its largest free region for the disc).
     Raises ValueError (or MapFileError) saying what is wrong."""
@@ -140,6 +151,6 @@ def world_from_spec(spec: str, seed: int = 0, radius_m: float = 0.276, movingai_
     path = Path(spec)
     if not path.exists():
         raise ValueError(f"'{spec}' is neither a world kind ({', '.join(WORLD_KINDS)}) nor an existing map file")
-    world = load(path, movingai_cell_m)
+    world = load(path, movingai_cell_m, straighten_px)
     start, goal = default_endpoints(world, radius_m)
     return world.with_endpoints(start, goal)
