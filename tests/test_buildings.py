@@ -172,3 +172,20 @@ def test_a_narrow_door_is_taken_rather_than_a_long_way_round():
 
     assert length(0.7) < 5.6
     assert length(0.0) > 20.0
+
+
+def test_a_map_files_default_endpoints_leave_the_planner_its_margin(tmp_path):
+    # The default office written as a map file and read back with default endpoints: both
+    # free for the rotor with the planner's margins (8 cm safety + 5 cm inflation), far apart
+    # (the office is 45 m long), and connected for that disc.
+    from rotornav.config import planner_margin_m
+    from rotornav.world import connected, world_from_spec
+
+    settings = Settings()
+    margin = planner_margin_m(settings)
+    path = write_world_map(generate("office", 0), tmp_path / "office.yaml")
+    world = world_from_spec(str(path), radius_m=ROTOR, margin_m=margin)
+    start, goal = (world.start.x, world.start.y), world.goal
+    assert world.disc_free(*start, ROTOR + margin) and world.disc_free(*goal, ROTOR + margin)
+    assert math.hypot(goal[0] - start[0], goal[1] - start[1]) > 20.0
+    assert connected(world, start, goal, ROTOR + margin)

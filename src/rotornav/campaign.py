@@ -30,6 +30,7 @@ from rotornav.config import (
     Settings,
     load_settings,
     merged,
+    planner_margin_m,
     settings_from_dict,
 )
 from rotornav.mission import (
@@ -177,7 +178,8 @@ def run_one(params: dict) -> dict:
             base = merged(base, nested_setting(k, v))
         settings = settings_from_dict(base, "--set")
         world = world_from_spec(params["world"], params["world_seed"], settings.vehicle.radius_m,
-                                settings.world.movingai_cell_m, settings.world.map_straighten_px)
+                                settings.world.movingai_cell_m, settings.world.map_straighten_px,
+                                planner_margin_m(settings))
         if limit > 0 and hasattr(signal, "SIGALRM"):
             def _alarm(signum, frame):  # noqa: ARG001
                 raise _TimeLimit()

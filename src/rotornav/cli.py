@@ -14,6 +14,7 @@ from rotornav.config import (
     ConfigError,
     Settings,
     load_settings,
+    planner_margin_m,
     settings_from_dict,
 )
 from rotornav.files import write_text_atomic
@@ -101,7 +102,7 @@ def resolve_world(spec: str, world_seed: int, settings: Settings):
                                   settings.world.log_cell_m, settings.world.log_min_hits, Path(spec).name.split(".")[0],
                                   settings.world.map_straighten_px)
         return world_from_spec(spec, world_seed, settings.vehicle.radius_m, settings.world.movingai_cell_m,
-                               settings.world.map_straighten_px)
+                               settings.world.map_straighten_px, planner_margin_m(settings))
     except (ValueError, LogFileError) as error:
         raise UserError(str(error)) from None
 

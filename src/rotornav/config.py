@@ -460,3 +460,9 @@ def load_settings(path: str | Path | None = None, preset: dict[str, Any] | None 
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping of settings at the top level, got {type(data).__name__}")
     return settings_from_dict(merged(base, data) if base else data, str(path))
+
+
+def planner_margin_m(settings: Settings) -> float:
+    """What the mission's planner keeps from the walls beyond the rotor's radius, m: the
+    safety margin it plans with and the inflation margin on top."""
+    return settings.mission.safety_margin_m + settings.planner.inflation_margin_m

@@ -138,10 +138,11 @@ def write_world_map(world: World, yaml_path: str | Path, resolution_m: float = 0
 
 
 def world_from_spec(spec: str, seed: int = 0, radius_m: float = 0.276, movingai_cell_m: float = 0.5,
-                    straighten_px: float | None = None) -> World:
+                    straighten_px: float | None = None, margin_m: float = 0.0) -> World:
     """A world from a generator kind (with ``seed``) or a map file path; a map file gets
-    default endpoints (two far-apart points of its largest free region for the disc).
-    Raises ValueError (or MapFileError) saying what is wrong."""
+    default endpoints: two far-apart points of its largest free region for a disc of
+    ``radius_m`` plus ``margin_m`` (the planner's margins, so that the mission plans from and
+    to them with its margin). Raises ValueError (or MapFileError) saying what is wrong."""
     from rotornav.config import WORLD_KINDS
     from rotornav.world.generators import generate
     from rotornav.world.raster import default_endpoints
@@ -152,5 +153,5 @@ def world_from_spec(spec: str, seed: int = 0, radius_m: float = 0.276, movingai_
     if not path.exists():
         raise ValueError(f"'{spec}' is neither a world kind ({', '.join(WORLD_KINDS)}) nor an existing map file")
     world = load(path, movingai_cell_m, straighten_px)
-    start, goal = default_endpoints(world, radius_m)
+    start, goal = default_endpoints(world, radius_m + margin_m)
     return world.with_endpoints(start, goal)
