@@ -138,11 +138,11 @@ NB_MODULE(_core, m) {
            },
            "x"_a, "y"_a, "psi"_a, "angle_min"_a, "increment"_a, "ranges"_a, "range_min"_a, "range_max"_a)
       .def("fit",
-           [](const SurfaceMap& g, double qx, double qy, double radius_m, double dx, double dy) {
-             const SurfaceFit f = g.fit(qx, qy, radius_m, dx, dy);
+           [](const SurfaceMap& g, double qx, double qy, double radius_m) {
+             const SurfaceFit f = g.fit(qx, qy, radius_m);
              return nb::make_tuple(f.mx, f.my, f.nx, f.ny, f.hits, f.ratio);
            },
-           "qx"_a, "qy"_a, "radius_m"_a, "dx"_a = 0.0, "dy"_a = 0.0)
+           "qx"_a, "qy"_a, "radius_m"_a)
       .def("refine_heading",
            [](const SurfaceMap& g, double x, double y, double psi, double angle_min, double increment,
               In<double, nb::ndim<1>> ranges, double range_min, double range_max, double sigma_m, double sigma_rel,
@@ -175,7 +175,6 @@ NB_MODULE(_core, m) {
       .def("set_free_space", &HitGrid::set_free_space, "free_ratio"_a, "margin_m"_a, "margin_rel"_a, "min_incidence_rad"_a)
       .def("set_join", &HitGrid::set_join, "points"_a, "max_step_rel"_a, "max_step_m"_a)
       .def("set_sides", &HitGrid::set_sides, "noise_m"_a, "noise_rel"_a, "window_m"_a)
-      .def_prop_ro("sided", &HitGrid::sided)
       .def("facing_count", &HitGrid::facing_count, "ix"_a, "iy"_a, "dx"_a, "dy"_a)
       .def("integrate",
            [](HitGrid& g, double x, double y, double psi, double angle_min, double increment,

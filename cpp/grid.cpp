@@ -139,10 +139,14 @@ int HitGrid::ray_side_at(const Tile& t, int k, double dx, double dy) {
   return sx >= 0.0 ? rotornav::ray_side(t.axis[k], s + sx, sy, dx, dy) : rotornav::ray_side(t.axis[k], sy, s - sx, dx, dy);
 }
 
+std::uint16_t HitGrid::side_count(const Tile& t, int k, double dx, double dy) {
+  // No axis: hits from add_hits alone, counted for both sides alike.
+  return t.side[t.axis[k] == 0 ? 0 : ray_side_at(t, k, dx, dy)][k];
+}
+
 std::uint16_t HitGrid::facing(const Tile& t, int k, double dx, double dy) const {
   if (!sided_ || t.m[k] == 0) return t.m[k];
-  const std::uint8_t a = t.axis[k];
-  return std::min(t.m[k], t.side[a == 0 ? 0 : ray_side_at(t, k, dx, dy)][k]);  // no axis: hits from add_hits alone, both sides alike
+  return std::min(t.m[k], side_count(t, k, dx, dy));
 }
 
 std::uint16_t HitGrid::facing_count(std::int64_t ix, std::int64_t iy, double dx, double dy) const {
@@ -150,9 +154,7 @@ std::uint16_t HitGrid::facing_count(std::int64_t ix, std::int64_t iy, double dx,
   if (t == nullptr) return 0;
   const std::int64_t lx = ix - floor_div(ix, kTile) * kTile, ly = iy - floor_div(iy, kTile) * kTile;
   const int k = static_cast<int>(ly * kTile + lx);
-  if (!sided_) return t->c[k];
-  const std::uint8_t a = t->axis[k];
-  return a == 0 ? t->side[0][k] : t->side[ray_side_at(*t, k, dx, dy)][k];
+  return sided_ ? side_count(*t, k, dx, dy) : t->c[k];
 }
 
 std::size_t HitGrid::integrate(double x, double y, double psi, double angle_min, double increment,
@@ -162,25 +164,25 @@ std::size_t HitGrid::integrate(double x, double y, double psi, double angle_min,
   auto valid = [&](std::size_t i) { return std::isfinite(ranges[i]) && ranges[i] >= range_min && ranges[i] <= range_max; };
   // Each beam's unit vector, kept for the crossings below.
   std::vector<double> ux(free_ratio_ > 0.0 ? n : 0), uy(ux.size());
-  // Sided grids: each return's surface normal from its neighbourhood along the scan; the
-  // beam's own direction (a surface facing the sensor) where that reads no direction.
-  std::vector<double> nx(sided_ ? n : 0), ny(nx.size());
-  if (sided_) {
-    const std::vector<Neighbourhood> hoods = scan_neighbourhoods(psi, angle_min, increment, ranges, n, range_min, range_max,
-                                                                 side_noise_m_, side_noise_rel_, side_window_m_);
-    for (std::size_t i = 0; i < n; ++i) {
-      const double a = psi + angle_min + static_cast<double>(i) * increment;
-      facing_normal(hoods[i], std::cos(a), std::sin(a), nx[i], ny[i]);
-    }
-  }
+  // Sided grids: each return's surface normal from its neighbourhood along the scan, facing
+  // the sensor (facing_normal), kept for the joining hits below.
+  std::vector<Neighbourhood> hoods;
+  if (sided_)
+    hoods = scan_neighbourhoods(psi, angle_min, increment, ranges, n, range_min, range_max, side_noise_m_,
+                                side_noise_rel_, side_window_m_);
+  std::vector<double> nx(hoods.size()), ny(hoods.size());
   for (std::size_t i = 0; i < n; ++i) {
     if (!valid(i)) continue;
     const double r = ranges[i];
     const double a = psi + angle_min + static_cast<double>(i) * increment;
     const double c = std::cos(a), sn = std::sin(a);
     if (!ux.empty()) ux[i] = c, uy[i] = sn;
-    if (sided_) add_sided_hit(cell_of(x + r * c, cell_), cell_of(y + r * sn, cell_), nx[i], ny[i]);
-    else add_hits(cell_of(x + r * c, cell_), cell_of(y + r * sn, cell_), 1);
+    if (sided_) {
+      facing_normal(hoods[i], c, sn, nx[i], ny[i]);
+      add_sided_hit(cell_of(x + r * c, cell_), cell_of(y + r * sn, cell_), nx[i], ny[i]);
+    } else {
+      add_hits(cell_of(x + r * c, cell_), cell_of(y + r * sn, cell_), 1);
+    }
     ++added;
   }
   for (std::size_t i = 0; join_points_ > 0 && i + 1 < n; ++i) {
@@ -326,7 +328,7 @@ double HitGrid::cast_one(double ox, double oy, double dx, double dy, double max_
            }
            t_end = t_cell + f_end * all.window;
          }
-         std::uint16_t o = sided_ ? facing(t, k, dx, dy) : c;
+         std::uint16_t o = facing(t, k, dx, dy);  // c itself on a grid without sides
          if (o < threshold) o = 0;
          // The ray's own band must start within the first band's window: past it, the ray
          // crossed hits none of which face it, a face the map has not seen.

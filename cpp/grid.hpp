@@ -33,15 +33,17 @@ class HitGrid {
   void set_free_space(double free_ratio, double margin_m, double margin_rel, double min_incidence_rad);
 
   // Sided hits: once set, each hit also counts for the side of its surface the beam came
-  // from. A cell keeps an axis (the surface normal, either sign, of its first hit, from that
-  // return's neighbourhood along its scan: see scan_neighbourhoods, with the range noise
-  // noise_m + noise_rel * range and a neighbourhood of window_m) and two counts, of the hits
-  // whose beams ran along the axis and against it. A windowed virtual ray reads the count of
-  // its own side, so that a wall seen from both sides is two surfaces, each met from its own
-  // side, and not one band of hits with the far face in it; where none of the hits in a
-  // ray's window face it (a face the map has not seen), it reads them all.
+  // from. Each return's surface normal comes from its neighbourhood along its scan (see
+  // scan_neighbourhoods, with the range noise noise_m + noise_rel * range and a neighbourhood
+  // of window_m), turned to face the sensor. A cell keeps an axis (its first hit's normal)
+  // and two counts, of the hits whose normals face along the axis and against it, and the
+  // hits' mean axis: a ray takes its side from the mean (one return's normal errs by 5 to 20
+  // deg), so that a ray meeting a wall at a slant reads the same side in every cell of it.
+  // A windowed virtual ray reads the count of its own side, so that a wall seen from both
+  // sides is two surfaces, each met from its own side, and not one band of hits with the far
+  // face in it; where none of the hits in a ray's window face it (a face the map has not
+  // seen), it reads them all.
   void set_sides(double noise_m, double noise_rel, double window_m);
-  bool sided() const { return sided_; }
 
   // Joined returns: with points > 0, integrate also adds, between two consecutive valid
   // returns whose ranges differ by at most max_step_rel times the nearer plus max_step_m
@@ -149,6 +151,8 @@ class HitGrid {
   static int ray_side_at(const Tile& t, int k, double dx, double dy);
   // One hit at cell (ix, iy) of a surface whose normal, turned to face the sensor, is (fx, fy).
   void add_sided_hit(std::int64_t ix, std::int64_t iy, double fx, double fy);
+  // The raw hits of cell k of t on the side a ray along (dx, dy) meets.
+  static std::uint16_t side_count(const Tile& t, int k, double dx, double dy);
   // The count a ray along (dx, dy) reads at cell k of t: the readable count, of its side.
   std::uint16_t facing(const Tile& t, int k, double dx, double dy) const;
   // Bookkeeping of one more hit at (ix, iy): the count and its readable copy, the tile's

@@ -87,8 +87,8 @@ SurfaceMap::Window SurfaceMap::window_of(double qx, double qy, double radius_m) 
   return w;
 }
 
-SurfaceFit SurfaceMap::fit(double qx, double qy, double radius_m, double dx, double dy) const {
-  return fit_window(window_of(qx, qy, radius_m), dx, dy);
+SurfaceFit SurfaceMap::fit(double qx, double qy, double radius_m) const {
+  return fit_window(window_of(qx, qy, radius_m), 0.0, 0.0);
 }
 
 SurfaceFit SurfaceMap::fit_window(const Window& w, double dx, double dy) const {

@@ -45,10 +45,8 @@ class SurfaceMap {
   // The surface from the blocks around the one holding (qx, qy): k either way, k the nearest
   // whole number to radius_m / side - 1/2 (a square about 2 radius_m wide, at least 3
   // blocks), on the finest level (blocks of block_m, twice, 4, 8 and 16 times that) where
-  // that is at most 5 blocks across. With a ray direction (dx, dy) on a sided map, each block
-  // gives the hits of the side the ray meets, or both where the window holds none of that
-  // side (a face not seen yet); (0, 0): both sides.
-  SurfaceFit fit(double qx, double qy, double radius_m, double dx = 0.0, double dy = 0.0) const;
+  // that is at most 5 blocks across; on a sided map, both sides' hits.
+  SurfaceFit fit(double qx, double qy, double radius_m) const;
 
   // Refines the heading of a scan taken at (x, y, psi) by Gauss-Newton steps on the
   // distances of its points to the surfaces fitted around them at the starting pose (the
@@ -117,7 +115,9 @@ class SurfaceMap {
     bool operator==(const Window& o) const { return level == o.level && bx == o.bx && by == o.by && k == o.k; }
   };
   Window window_of(double qx, double qy, double radius_m) const;
-  // The fit over a window; with a ray direction (not both 0) on a sided map, of the side it meets.
+  // The fit over a window; with a ray direction (not both 0) on a sided map, each block gives
+  // the hits of the side the ray meets, or both where the window holds none of that side (a
+  // face not seen yet).
   SurfaceFit fit_window(const Window& w, double dx, double dy) const;
   double noise_m_, noise_rel_, window_m_;
   bool sided_;

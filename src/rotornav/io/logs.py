@@ -57,11 +57,21 @@ BAG_SUFFIXES = (".bag", ".mcap", ".db3")
 CARMEN_SUFFIXES = (".log", ".clf")
 
 
-def is_log_path(path: str | Path) -> bool:
-    """True when ``path`` names a laser log open_log reads (by its name, or a bag folder)."""
-    path = Path(path)
+def _log_format(path: Path) -> str | None:
+    """'bag' (a ROS 2 bag folder, or a bag or MCAP file), 'carmen', or None, by the name."""
     name = path.name.lower().removesuffix(".gz")
-    return name.endswith(BAG_SUFFIXES + CARMEN_SUFFIXES) or (path.is_dir() and (path / "metadata.yaml").exists())
+    if path.is_dir() or name.endswith(BAG_SUFFIXES):
+        return "bag"
+    return "carmen" if name.endswith(CARMEN_SUFFIXES) else None
+
+
+def is_log_path(path: str | Path) -> bool:
+    """True when ``path`` names a laser log open_log reads (by its name, or a bag folder:
+    one that holds a metadata.yaml)."""
+    path = Path(path)
+    if path.is_dir():
+        return (path / "metadata.yaml").exists()
+    return _log_format(path) is not None
 
 
 def open_log(path: str | Path, topic: str | None = None, range_max_m: float | None = None) -> LaserLog:
@@ -70,12 +80,12 @@ def open_log(path: str | Path, topic: str | None = None, range_max_m: float | No
     path = Path(path)
     if not path.exists():
         raise LogFileError(f"{path}: no such file or folder")
-    name = path.name.lower().removesuffix(".gz")
-    if path.is_dir() or name.endswith(BAG_SUFFIXES):
+    kind = _log_format(path)
+    if kind == "bag":
         from rotornav.io.bags import read_bag
 
         return read_bag(path, topic)
-    if name.endswith(CARMEN_SUFFIXES):
+    if kind == "carmen":
         from rotornav.io.carmen import read_carmen
 
         return read_carmen(path, range_max_m)

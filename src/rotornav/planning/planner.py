@@ -153,9 +153,11 @@ class PathPlanner:
             self._path = None
             have = self._grid_args  # the grids raw and coarse were made with
             tries = [(None, s.obstacle_hits), (0.0, s.obstacle_hits), (0.0, 4 * s.obstacle_hits)]
+            rotor_alone = None
             if self.rotor_radius_m is not None and self.rotor_radius_m < self.radius_m:
-                tries.append((self.rotor_radius_m - self.radius_m, 4 * s.obstacle_hits))
-            for k, (margin, hits) in enumerate(tries):
+                rotor_alone = (self.rotor_radius_m - self.radius_m, 4 * s.obstacle_hits)
+                tries.append(rotor_alone)
+            for margin, hits in tries:
                 if (margin, hits) != have:
                     raw, coarse = self.coarse_grid(grid, pose, goal, margin, hits)
                     have = (margin, hits)
@@ -164,13 +166,13 @@ class PathPlanner:
                     break
                 except NoPathError:
                     continue
-            if self._path is not None and self._grid_args != tries[-1] and self.rotor_radius_m is not None and s.squeeze_ratio > 0:
+            if self._path is not None and rotor_alone is not None and self._grid_args != rotor_alone and s.squeeze_ratio > 0:
                 # A narrow door the rotor alone fits may spare a long way round through unknown space.
-                tight_raw, tight = self.coarse_grid(grid, pose, goal, *tries[-1])
+                tight_raw, tight = self.coarse_grid(grid, pose, goal, *rotor_alone)
                 try:
                     squeezed = self._astar(tight_raw, tight, pose, goal)
                     if _length(squeezed) < s.squeeze_ratio * _length(self._path):
-                        self._path, self._grid_args, raw, coarse = squeezed, tries[-1], tight_raw, tight
+                        self._path, self._grid_args, raw, coarse = squeezed, rotor_alone, tight_raw, tight
                 except NoPathError:
                     pass
             if self._path is None:

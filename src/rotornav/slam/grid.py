@@ -74,19 +74,17 @@ class OccupancyGrid:
             scan.ranges, scan.range_min, scan.range_max,
         )
 
-    def surface_fit(self, x: float, y: float, radius_m: float, direction_rad: float | None = None) -> tuple[float, float, float, float, float, float]:
+    def surface_fit(self, x: float, y: float, radius_m: float) -> tuple[float, float, float, float, float, float]:
         """The straight surface the map holds around (x, y) (global frame, m), from the
         surface evidence (``surface_block_m`` > 0): the mean (x, y) of the hits in a square
         about 2 ``radius_m`` wide, the unit normal (nx, ny; either sign), the hits, and the
-        ratio of the noise-free scatter across to that along (0 for a straight surface).
-        With ``direction_rad`` (a ray's global direction) on a grid with ``sided_hits``,
-        the side of the surface that ray meets."""
+        ratio of the noise-free scatter across to that along (0 for a straight surface); on a
+        grid with ``sided_hits``, both sides' hits."""
         if self._surfaces is None:
             raise ValueError("this grid keeps no surface evidence: set grid.surface_block_m > 0")
         if not radius_m > 0:
             raise ValueError(f"radius_m must be positive, got {radius_m}")
-        dx, dy = (0.0, 0.0) if direction_rad is None else (math.cos(direction_rad), math.sin(direction_rad))
-        return self._surfaces.fit(float(x), float(y), float(radius_m), dx, dy)
+        return self._surfaces.fit(float(x), float(y), float(radius_m))
 
     def virtual_scan(self, pose: Pose2, angles_rad, max_range_m: float, threshold: int | None = None,
                      window_m: float = 0.0, window_rel: float = 0.0, recentre: int = 0) -> np.ndarray:

@@ -114,7 +114,14 @@ def straight_walls(occupied: np.ndarray, resolution_m: float, origin_x: float = 
     pix = np.vstack(segs)
     if outside_occupied:
         pix = pix - 1.0
-    pix *= resolution_m
+    return place_pixels(pix, resolution_m, origin_x, origin_y, origin_yaw)
+
+
+def place_pixels(pix: np.ndarray, resolution_m: float, origin_x: float = 0.0, origin_y: float = 0.0,
+                 origin_yaw: float = 0.0) -> np.ndarray:
+    """Segments in pixel corners (N x 4: x = column, y = row) as metres in the global frame:
+    scaled by ``resolution_m`` and rotated by ``origin_yaw`` about the origin, then moved to it."""
+    pix = np.asarray(pix, dtype=np.float64) * resolution_m
     c, s = math.cos(origin_yaw), math.sin(origin_yaw)
     out = np.empty_like(pix)
     for a in (0, 2):
@@ -123,4 +130,4 @@ def straight_walls(occupied: np.ndarray, resolution_m: float, origin_x: float = 
     return out
 
 
-__all__ = ["pixel_loops", "simplify_loop", "straight_walls"]
+__all__ = ["pixel_loops", "place_pixels", "simplify_loop", "straight_walls"]

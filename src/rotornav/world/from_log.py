@@ -40,14 +40,21 @@ def hit_counts(scans: Sequence[LaserScan], poses: Sequence[Pose2], cell_m: float
     return counts, x0, y0
 
 
-def world_from_log(scans: Sequence[LaserScan], poses: Sequence[Pose2], radius_m: float, cell_m: float = 0.03,
-                   min_hits: int = 3, name: str = "log", straighten_px: float = 1.0) -> World:
+def world_from_log(scans: Sequence[LaserScan], poses: Sequence[Pose2], radius_m: float, cell_m: float | None = None,
+                   min_hits: int | None = None, name: str = "log", straighten_px: float | None = None) -> World:
     """The walls a log's scans hit at its reference poses: cells of ``cell_m`` hit at least
     ``min_hits`` times are wall (fewer: people walking by, noise), outlined as segments and the
     outlines simplified to within ``straighten_px`` cells (as a map file's, contours.straight_walls).
     Start: the first reference pose free for a disc of ``radius_m``, heading as logged; goal:
     the reference pose farthest from it along the disc's free space (4-connected steps).
-    Raises ValueError without poses, or when no two of them are connected for the disc."""
+    Raises ValueError without poses, or when no two of them are connected for the disc. The
+    defaults are WorldSettings' log_cell_m, log_min_hits and map_straighten_px."""
+    from rotornav.config import WorldSettings
+
+    defaults = WorldSettings()
+    cell_m = defaults.log_cell_m if cell_m is None else cell_m
+    min_hits = defaults.log_min_hits if min_hits is None else min_hits
+    straighten_px = defaults.map_straighten_px if straighten_px is None else straighten_px
     if len(poses) == 0 or len(poses) != len(scans):
         raise ValueError(f"a world from a log needs one reference pose per scan ({len(scans)} scans, {len(poses)} poses)")
     if not (cell_m > 0) or min_hits < 1:

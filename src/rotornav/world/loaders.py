@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 
 from rotornav import _core
 from rotornav.geometry import GridFrame
+from rotornav.world.contours import place_pixels, straight_walls
 from rotornav.world.map_server import MapFileError, read_map, write_map
 from rotornav.world.world import World
 
@@ -47,13 +47,7 @@ def walls_from_occupancy(
     vertical = (padded[1:-1, 1:] != padded[1:-1, :-1]).T
     k, r0, r1 = _runs(vertical)
     v = np.column_stack((k, r0, k, r1))
-    pix = np.vstack((h, v)).astype(np.float64) * resolution_m
-    c, s = math.cos(origin_yaw), math.sin(origin_yaw)
-    out = np.empty_like(pix)
-    for a in (0, 2):
-        out[:, a] = origin_x + c * pix[:, a] - s * pix[:, a + 1]
-        out[:, a + 1] = origin_y + s * pix[:, a] + c * pix[:, a + 1]
-    return out
+    return place_pixels(np.vstack((h, v)), resolution_m, origin_x, origin_y, origin_yaw)
 
 
 def read_movingai(path: str | Path) -> np.ndarray:
@@ -97,7 +91,6 @@ def load(path: str | Path, cell_m: float = 0.5, straighten_px: float | None = No
     or Moving AI ``.map`` (cells of ``cell_m`` m, lower-left corner at the origin, outside
     blocked; its cells are the truth, their edges are kept)."""
     from rotornav.config import WorldSettings
-    from rotornav.world.contours import straight_walls
 
     path = Path(path)
     if straighten_px is None:
