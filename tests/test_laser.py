@@ -80,3 +80,23 @@ def test_scan_points_and_validation():
         LaserScan(np.ones(3), 0.0, 0.1, 5.0, 1.0)
     with pytest.raises(ValueError, match="greater than 0"):
         LaserRangeFinder(range_max_m=-1)
+
+
+def test_the_datasheet_noise_preset_draws_its_sigma_by_range():
+    # The utm30lx preset: 30 mm up to 10 m, 50 mm beyond (to 30 m), no relative part. A wall
+    # at 5 m and one at 20 m, 20,000 noisy scans' worth of one beam each: the sample sigma
+    # within 3 % of the datasheet's (the standard error of a sigma from 20,000 draws is 0.5 %).
+    from rotornav.config import load_settings
+    from rotornav.world import World
+
+    settings = load_settings("utm30lx")
+    assert settings.laser.range_noise == 0.0 and settings.slam.matcher.sigma_m == 0.03
+    laser = LaserRangeFinder(settings.laser)
+    rng = np.random.default_rng(0)
+    for distance, sigma in ((5.0, 0.03), (20.0, 0.05)):
+        world = World.from_segments([(distance, -50.0, distance, 50.0)])
+        pose = Pose2(0.0, 0.0, 0.0)
+        centre = np.argmin(np.abs(laser.angles))
+        readings = np.array([laser.scan(world, pose, rng).ranges[centre] for _ in range(20000)])
+        assert np.std(readings) == pytest.approx(sigma, rel=0.03)
+        assert np.mean(readings) == pytest.approx(distance, abs=0.002)

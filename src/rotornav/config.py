@@ -37,6 +37,7 @@ class LaserSettings(_Settings):
     increment_deg: float = Field(0.25, gt=0, le=10, description="angle between consecutive beams, deg")
     rate_hz: float = Field(40.0, gt=0, le=1000, description="scans per second")
     range_noise: float = Field(0.015, ge=0, le=0.5, description="range noise, one sigma, as a fraction of the range (paper: 1.5 %)")
+    range_noise_steps_m: list[tuple[float, float]] = Field(default_factory=list, description="plus a noise by range, [[up to m, sigma m], ...] in increasing range, the last step's beyond it (the UTM-30LX datasheet: [[10, 0.03], [30, 0.05]], the preset utm30lx)")
     dropout: float = Field(0.0, ge=0, lt=1, description="probability that a beam reads NaN, to simulate faults")
 
     @model_validator(mode="after")
@@ -45,6 +46,9 @@ class LaserSettings(_Settings):
             raise ValueError(
                 f"range_min_m ({self.range_min_m}) must be below range_max_m ({self.range_max_m})"
             )
+        steps = self.range_noise_steps_m
+        if any(not (r > 0 and 0 <= sg <= 10) for r, sg in steps) or any(a[0] >= b[0] for a, b in zip(steps, steps[1:])):
+            raise ValueError(f"range_noise_steps_m must be [[range m > 0, sigma m in 0..10], ...] with ranges increasing, got {steps}")
         if self.fov_deg / self.increment_deg > 100000:
             raise ValueError(
                 f"fov_deg / increment_deg = {self.fov_deg / self.increment_deg:.0f} beams; at most 100000 allowed"
@@ -438,13 +442,19 @@ def merged(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+PRESETS = Path(__file__).parent / "presets"  # named settings files: --config NAME
+
+
 def load_settings(path: str | Path | None = None, preset: dict[str, Any] | None = None) -> Settings:
-    """Settings from a YAML file laid over ``preset`` (itself over the defaults); the
-    defaults (or the preset) when ``path`` is None."""
+    """Settings from a YAML file (or a named preset of rotornav/presets, such as utm30lx)
+    laid over ``preset`` (itself over the defaults); the defaults (or the preset) when
+    ``path`` is None."""
     base = merged(Settings().model_dump(), preset) if preset else None
     if path is None:
         return settings_from_dict(base, "the preset") if base else Settings()
     path = Path(path)
+    if not path.exists() and (PRESETS / f"{path}.yaml").exists():  # a named preset
+        path = PRESETS / f"{path}.yaml"
     try:
         text = path.read_text()
     except OSError as error:

@@ -81,7 +81,7 @@ class LaserRangeFinder:
         """A scan of ``world`` from the sensor at ``pose`` (global frame).
 
         No return within range_max reads +inf. With ``rng`` the sensor's noise applies:
-        a relative Gaussian error on real returns, and NaN for beams that drop out; with
+        a Gaussian error on real returns (relative, plus range_noise_steps_m by range), and NaN for beams that drop out; with
         ``rng`` None the ranges are exact.
         """
         s = self.settings
@@ -91,6 +91,11 @@ class LaserRangeFinder:
             noise = rng.standard_normal(len(ranges))
             dropped = rng.random(len(ranges)) < s.dropout
             hit = np.isfinite(ranges)
-            ranges[hit] *= 1.0 + s.range_noise * noise[hit]
+            if s.range_noise_steps_m:  # plus the noise by range: each step's sigma up to its range, the last's beyond
+                upto, step_sigma = np.array(s.range_noise_steps_m).T
+                sigma = s.range_noise * ranges[hit] + step_sigma[np.minimum(np.searchsorted(upto, ranges[hit]), len(upto) - 1)]
+                ranges[hit] += sigma * noise[hit]
+            else:
+                ranges[hit] *= 1.0 + s.range_noise * noise[hit]
             ranges[dropped] = np.nan
         return LaserScan(ranges, s.angle_min_rad, s.increment_rad, s.range_min_m, s.range_max_m, stamp)
