@@ -61,3 +61,30 @@ def test_broken_yaml_names_line(tmp_path):
 def test_missing_file():
     with pytest.raises(ConfigError, match="cannot read settings file"):
         load_settings("/nonexistent/settings.yaml")
+
+
+def _leaves(model, prefix=""):
+    """(dotted name, field) of every setting below ``model``."""
+    from pydantic import BaseModel
+
+    for name, f in type(model).model_fields.items():
+        value = getattr(model, name)
+        if isinstance(value, BaseModel):
+            yield from _leaves(value, f"{prefix}{name}.")
+        else:
+            yield f"{prefix}{name}", f
+
+
+def test_every_setting_says_in_one_line_what_it_is():
+    """Each description is one line of at most 120 characters (the evidence for a value lives
+    in docs/settings_notes.md), and every setting that page names exists."""
+    import re
+    from pathlib import Path
+
+    leaves = dict(_leaves(Settings()))
+    bad = {k: len(f.description or "") for k, f in leaves.items()
+           if not f.description or len(f.description) > 120 or "\n" in f.description}
+    assert not bad, bad
+    notes = Path(__file__).parents[1] / "docs" / "settings_notes.md"
+    named = re.findall(r"^### `([\w.]+)`", notes.read_text(), flags=re.M)
+    assert named and not set(named) - set(leaves), set(named) - set(leaves)

@@ -8,7 +8,9 @@ import pytest
 from rotornav.config import Settings
 from rotornav.control.reference import REGIMES
 from rotornav.geometry import Pose2
-from rotornav.mission import OUTCOMES, TIMING_FIELDS, fly_mission
+from rotornav.mission import OUTCOMES, TIMING_FIELDS, Mission, default_parts, fly_mission
+from rotornav.planning.field import FieldPath
+from rotornav.planning.planner import Plan
 from rotornav.viz.mission_plot import _chosen
 from rotornav.world import World, generate
 
@@ -53,6 +55,50 @@ def test_alpha_beta_filter_flies_the_small_world_too():
                     Settings.model_validate({"mission": {"position_filter": "alpha-beta"}}), seed=0).summary()
     assert s["outcome"] == "reached", s["reason"]
     assert s["slam_position_rms_m"] <= 0.02 and s["slam_position_max_m"] <= 0.10, s
+
+
+class StraightLine:
+    """A user's own planner, the simplest there is: the line to the goal at 0.5 m/s, as states
+    ``dt_s`` apart (the mission reads them at planner.dt_s), the map not looked at. It
+    records the poses it was asked from."""
+
+    def __init__(self, dt_s: float) -> None:
+        self.dt_s = dt_s
+        self.asked: list[Pose2] = []
+
+    def step(self, grid, pose, goal, speed_mps):
+        self.asked.append(pose)
+        d = math.hypot(goal[0] - pose.x, goal[1] - pose.y)
+        if d <= 0.3:
+            return Plan("reached", "within 0.3 m of the goal", np.zeros((0, 2)), None, None, False)
+        n = max(2, int(math.ceil(d / (0.5 * self.dt_s))) + 1)
+        f = np.linspace(0.0, 1.0, n)
+        psi = math.atan2(goal[1] - pose.y, goal[0] - pose.x)
+        states = np.column_stack((pose.x + f * (goal[0] - pose.x), pose.y + f * (goal[1] - pose.y),
+                                  np.full(n, psi), np.full(n, 0.5)))
+        return Plan("flying", "", np.array([[pose.x, pose.y], goal]), goal, FieldPath(states, True), not self.asked[:-1])
+
+
+def test_a_mission_flies_with_a_users_own_planner():
+    """Mission takes its parts: with the default SLAM, controller, estimator and simulator and
+    the planner above, a 6 m open room is crossed to the goal. Checked against the truth: the
+    vehicle ends within the planner's 0.3 m (plus 5 cm of the last step's motion) of the goal,
+    never touches a wall, and the SLAM holds the targets of the mission tests (RMS 2 cm); the
+    planner was asked once a second (its rate) or more, and the flight took the 12 s its
+    0.5 m/s make of 6 m less the 0.3 m tolerance (within 2 s: the start and the stop)."""
+    settings = Settings()
+    world = World(np.array(_box(0, 0, 8, 5), dtype=float), name="room")
+    start, goal = Pose2(1.0, 2.5, 0.0), (7.0, 2.5)
+    parts = default_parts(world, start, settings, np.random.default_rng(0))
+    parts.planner = planner = StraightLine(settings.planner.dt_s)
+    result = Mission(parts, world, start, goal, settings).run()
+    s = result.summary()
+    assert s["outcome"] == "reached", s["reason"]
+    assert s["min_wall_clearance_m"] > 0.5 and s["slam_position_rms_m"] <= 0.02, s
+    assert math.hypot(result.telemetry["x"][-1] - goal[0], result.telemetry["y"][-1] - goal[1]) <= 0.35
+    assert len(planner.asked) >= s["flight_time_s"] * settings.mission.planner_rate_hz - 1
+    assert s["replans"] == 1  # the plans the planner said it made anew: its first
+    assert abs(s["flight_time_s"] - 5.7 / 0.5) <= 2.0
 
 
 def test_flight_figure_shows_the_middle_of_the_flight(flight):

@@ -476,35 +476,37 @@ def test_prior_keeps_the_guess_along_a_corridor_and_the_scan_across():
         _mapped(corridor, truth).update(scan, guess, guess_cov=-np.eye(2))
 
 
-def test_fused_pose_is_the_estimate_and_enters_the_map(scene):
-    """Slam.update's fuse: a good match's pose is replaced by the caller's, which is what the
-    estimate reports and where the scan is drawn. Checked on the map itself: the scan drawn
-    at a pose 5 cm off puts its hits 5 cm off, so a fresh noiseless scan from the truth then
-    matches 5 cm off too (tolerance 5 mm: the cells are 10 mm); unfused it matches the truth."""
+def test_match_then_integrate_at_the_callers_pose(scene):
+    """Slam.match leaves the map alone; Slam.integrate draws the scan at the caller's pose
+    (the mission's fused one), which is what the estimate reports. Checked on the map itself:
+    the scan drawn at a pose 5 cm off puts its hits 5 cm off, so a fresh noiseless scan from
+    the truth then matches 5 cm off too (tolerance 5 mm: the cells are 10 mm); drawn at the
+    match's own pose it matches the truth."""
     world, truth, grid = scene
     scan = LASER.scan(world, truth)
-    seen = []
-
-    def fuse(match):
-        seen.append(match)
-        return Pose2(match.pose.x + 0.05, match.pose.y, match.pose.psi)
-
     fused, plain = Slam(), Slam()
     for slam in (fused, plain):
-        slam.update(LASER.scan(world, truth), truth)  # the seed, at the truth
-    e = fused.update(scan, truth, fuse=fuse)
-    assert len(seen) == 1 and e.matched and e.map_updated
-    assert e.pose.x == pytest.approx(seen[0].pose.x + 0.05, abs=1e-12)
-    assert abs(plain.update(scan, truth).pose.x - truth.x) < 0.005  # unfused: the match, at the truth
-    # Matched against only the fused scan's hits (the seed's left out), from the truth.
+        slam.integrate(LASER.scan(world, truth), truth)  # the seed, at the known pose
+    before = fused.grid.counts()[0].copy()
+    match = fused.match(scan, truth)
+    assert match.good and np.array_equal(fused.grid.counts()[0], before)  # matching changes no cell
+    moved = Pose2(match.pose.x + 0.05, match.pose.y, match.pose.psi)
+    e = fused.integrate(scan, moved, match)
+    assert e.matched and e.map_updated and e.pose == moved and e.match is match.result
+    assert abs(plain.update(scan, truth).pose.x - truth.x) < 0.005  # update: the match's own pose, at the truth
+    # Matched against only the moved scan's hits (the seed's left out), from the truth.
     only = Slam()
-    only.grid.integrate(scan, e.pose)
+    only.integrate(scan, e.pose)
     m = ScanMatcher().match(LASER.scan(world, truth), truth, only.grid)
     assert m.pose.x - truth.x == pytest.approx(0.05, abs=0.005)  # measured 4.7 cm
+    # A bad match keeps its scan out of the map, whatever pose the caller gives.
     bad = Slam()
-    bad.update(LASER.scan(world, truth), truth)
+    bad.integrate(LASER.scan(world, truth), truth)
     blank = LaserScan(np.full(len(scan.ranges), np.nan), scan.angle_min, scan.angle_increment, scan.range_min, scan.range_max)
-    assert not bad.update(blank, truth, fuse=fuse).matched and len(seen) == 1  # no match, nothing to fuse
+    failed = bad.match(blank, truth)
+    assert not failed.good and failed.pose == truth
+    e = bad.integrate(blank, moved, failed)
+    assert not e.matched and not e.map_updated
 
 
 def test_scan_share_is_small_along_a_corridor_and_near_one_in_a_room(scene):

@@ -1,5 +1,5 @@
-"""Trajectory errors against a reference: ATE after a rigid alignment, and RPE between
-consecutive poses (translation in m, rotation in deg)."""
+"""Errors against the truth: a trajectory's ATE after a rigid alignment and RPE between
+consecutive poses (translation in m, rotation in deg); a flight's optimal length on the true map."""
 
 from __future__ import annotations
 
@@ -8,6 +8,8 @@ import math
 import numpy as np
 
 from rotornav.geometry import Pose2, wrap_angle
+from rotornav.planning.astar import NoPathError, astar
+from rotornav.world.raster import free_raster
 
 
 def _stats(values: np.ndarray) -> dict:
@@ -59,3 +61,15 @@ def relative_pose_error(estimate: list[Pose2], reference: list[Pose2], delta: in
 def evaluate(estimate: list[Pose2], reference: list[Pose2]) -> dict:
     """ATE and RPE (consecutive poses) of an estimated trajectory against a reference."""
     return {"ate_m": absolute_trajectory_error(estimate, reference), "rpe": relative_pose_error(estimate, reference)}
+
+
+def optimal_length(world, start, goal, radius_m: float, cell_m: float = 0.05) -> float:
+    """Shortest length for a disc of ``radius_m`` from start to goal on the true map, m (NaN
+    when the true map leaves no way): octile A* on a raster of cells whose centres keep the
+    disc (plus half a cell) off the walls."""
+    raster = free_raster(world, radius_m, cell_m)
+    try:
+        path = astar(~raster.free, raster.cell_of(*start), raster.cell_of(*goal), "octile", jump_points=True)
+    except NoPathError:
+        return math.nan
+    return path.length * cell_m

@@ -13,8 +13,8 @@ import numpy as np
 from rotornav.config import Settings
 from rotornav.geometry import Pose2, polyline_length, wrap_angle
 from rotornav.planning.field import path_clear
-from rotornav.planning.planner import PathPlanner, Plan, optimal_length
-from rotornav.planning.astar import NoPathError
+from rotornav.evaluation import optimal_length
+from rotornav.planning.planner import PathPlanner, Plan
 from rotornav.sensors.laser import LaserRangeFinder
 from rotornav.slam.grid import OccupancyGrid
 
@@ -99,10 +99,7 @@ def explore(world, start: Pose2, goal, settings: Settings, rng: np.random.Genera
     snapshots: list[Snapshot] = []
     dead_ends, cycles, stuck = 0, 0, 0
     steps_per_cycle = max(1, round(cycle_s / s.dt_s))
-    try:
-        optimal = optimal_length(world, (start.x, start.y), goal, radius)
-    except NoPathError:
-        optimal = math.nan
+    optimal = optimal_length(world, (start.x, start.y), goal, radius)
     outcome, reason = "timeout", f"not at the goal after {max_time_s} s"
     next_snapshot = 0.0
     while t < max_time_s:

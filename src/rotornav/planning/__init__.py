@@ -2,7 +2,7 @@
 
 from rotornav.planning.astar import AStarPath, NoPathError, astar
 from rotornav.planning.field import FieldPath, PotentialField, segment_clear
-from rotornav.planning.planner import PathPlanner, Plan, inflate, optimal_length
+from rotornav.planning.planner import PathPlanner, Plan, inflate
 
 __all__ = ["AStarPath", "FieldPath", "NoPathError", "PathPlanner", "Plan", "PotentialField", "astar", "inflate",
-           "optimal_length", "segment_clear"]
+           "segment_clear"]

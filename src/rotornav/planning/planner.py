@@ -30,6 +30,7 @@ class Plan:
     coarse: CoarseGrid | None = field(default=None, repr=False)
     dead_end: bool = False           # the turn follows a path that a new obstacle blocked
     crawl: bool = False              # the trajectory creeps along A* cells through a tight place
+    blocked: bool = False            # A* ran again because a new obstacle blocked the old path
 
 
 def inflate(blocked: np.ndarray, cell_m: float, radius_m: float) -> np.ndarray:
@@ -65,7 +66,6 @@ class PathPlanner:
         self.rotor_radius_m = rotor_radius_m
         self.field = PotentialField(self.settings)
         self.replans = 0
-        self.blocked_replans = 0  # of them, those forced by a new obstacle across the path
         self._path: np.ndarray | None = None  # current A* path, cell centres (m)
         self._grid_args: tuple[float | None, int] = (None, self.settings.obstacle_hits)  # (margin, hits) it was planned with
 
@@ -179,7 +179,6 @@ class PathPlanner:
                 return Plan("unreachable", "the known map leaves no way to the goal for the vehicle's disc", empty,
                             None, None, True, coarse=coarse)
             self.replans += 1
-            self.blocked_replans += blocked_before
             replanned = True
         else:
             self._advance(pose)
@@ -190,18 +189,20 @@ class PathPlanner:
         if not crawl and abs(math.degrees(wrap_angle(bearing - pose.psi))) > s.turn_in_hover_deg:
             dead_end = replanned and blocked_before
             why = "dead end: a new obstacle blocks the way ahead" if dead_end else "the way on turns sharply"
-            return Plan("turn", why, self._path.copy(), target, None, replanned, bearing, coarse, dead_end=dead_end)
+            return Plan("turn", why, self._path.copy(), target, None, replanned, bearing, coarse, dead_end=dead_end,
+                        blocked=blocked_before)
         if crawl:
             # Along the A* cells, slowly: their centres keep the disc off the walls.
             return Plan("flying", "crawling through a tight place", self._path.copy(), target,
-                        straight_path(pose, target, 0.25 * s.max_speed_mps, s.dt_s), replanned, coarse=coarse, crawl=True)
+                        straight_path(pose, target, 0.25 * s.max_speed_mps, s.dt_s), replanned, coarse=coarse, crawl=True,
+                        blocked=blocked_before)
         path = self.field.path(grid, pose, target, speed_mps)
         stalled = not path.reached and path.states[-1, 3] == 0.0
         if stalled or not path_clear(grid, path.states, self.radius_m):
             # The field holds the particle back (a local minimum between close walls), or its
             # curve sweeps a wall: the waypoint is in sight of the disc, so fly the line slowly.
             path = straight_path(pose, target, 0.5 * s.max_speed_mps, s.dt_s)
-        return Plan("flying", "", self._path.copy(), target, path, replanned, coarse=coarse)
+        return Plan("flying", "", self._path.copy(), target, path, replanned, coarse=coarse, blocked=blocked_before)
 
 
 def _length(path: np.ndarray) -> float:
@@ -223,16 +224,4 @@ def straight_path(pose: Pose2, target, speed_mps: float, dt_s: float) -> FieldPa
     return FieldPath(np.vstack((turn, states[1:])), True)
 
 
-def optimal_length(world, start, goal, radius_m: float, cell_m: float = 0.05) -> float:
-    """Shortest length for a disc of ``radius_m`` from start to goal on the true map, m:
-    octile A* on a raster of cells whose centres keep the disc (plus half a cell) off the walls."""
-    from rotornav.world.raster import free_raster
-
-    raster = free_raster(world, radius_m, cell_m)
-    s, g = raster.cell_of(*start), raster.cell_of(*goal)
-    blocked = ~raster.free
-    path = astar(blocked, s, g, "octile", jump_points=True)
-    return path.length * cell_m
-
-
-__all__ = ["Plan", "PathPlanner", "inflate", "optimal_length"]
+__all__ = ["Plan", "PathPlanner", "inflate"]

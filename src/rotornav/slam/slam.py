@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,6 +13,21 @@ from rotornav.geometry import Pose2, wrap_angle
 from rotornav.sensors.laser import LaserScan
 from rotornav.slam.grid import OccupancyGrid
 from rotornav.slam.matcher import MatchResult, ScanMatcher
+
+
+@dataclass(frozen=True)
+class ScanMatch:
+    """A scan matched against the map (Slam.match), before the map takes it."""
+
+    guess: Pose2                 # where the match started, global frame
+    result: MatchResult | None   # the matcher's; None: the map was empty and the scan seeds it
+    good: bool                   # error, inlier share and count within the settings, inside the gate
+    time_s: float                # wall time of the match
+
+    @property
+    def pose(self) -> Pose2:
+        """The matched pose when the match is good; else the guess (a bad match says nothing better)."""
+        return self.result.pose if self.good and self.result is not None else self.guess
 
 
 @dataclass(frozen=True)
@@ -38,9 +52,11 @@ class Estimate:
 class Slam:
     """Scan matching against the paper's hit-count grid.
 
-    The first scan seeds the map at the known start pose given as its guess. Every later
-    scan is matched from its guess; a good match (inlier error, inlier share and count
-    within the settings) updates the map, as the paper requires. With ``key_distance_m``
+    ``match`` matches a scan from a guess and leaves the map alone; ``integrate`` adds a scan
+    at a pose the caller settled on (the match's, or the match fused with the caller's own
+    estimate); ``update`` is the two in one. The first scan seeds the map at the known start
+    pose given as its guess. Every later scan is matched from its guess; a good match (inlier
+    error, inlier share and count within the settings) updates the map, as the paper requires. With ``key_distance_m``
     or ``key_angle_deg`` set, only scans that moved that far from the last added one are
     added, which keeps a stable map between key scans.
 
@@ -114,30 +130,37 @@ class Slam:
         turned = s.key_angle_deg > 0 and abs(math.degrees(d.psi)) >= s.key_angle_deg
         return moved or turned
 
-    def update(self, scan: LaserScan, guess: Pose2, max_shift_m: float | None = None,
-               guess_cov=None, fuse: Callable[[MatchResult], Pose2] | None = None) -> Estimate:
-        """One step of Algorithm 1 and the map update; returns the estimate. With
-        ``max_shift_m``, a match that moves the pose farther than that from the guess is no
-        match (an innovation gate, for guesses known to be good: a predicted pose). With
-        ``guess_cov`` (the guess's 2 x 2 position covariance, m^2, from a caller that
-        predicts it, such as the mission's onboard model), the guess is a prior of the match
-        (ScanMatcher.match): where the scan cannot tell positions apart, the guess decides.
-        With ``fuse``, a good match's pose is replaced by ``fuse(match)`` (the caller's
-        estimate from the match and its own prediction, such as the mission's Kalman
-        filter), and that pose is the estimate and where the scan enters the map."""
+    def match(self, scan: LaserScan, guess: Pose2, max_shift_m: float | None = None, guess_cov=None) -> ScanMatch:
+        """Algorithm 1: ``scan`` matched against the map from ``guess``; the map is not
+        changed. On an empty map there is nothing to match: the scan will seed it at the
+        guess (the known start pose). With ``max_shift_m``, a match that moves the pose
+        farther than that from the guess is no match (an innovation gate, for guesses known
+        to be good: a predicted pose). With ``guess_cov`` (the guess's 2 x 2 position
+        covariance, m^2, from a caller that predicts it, such as the mission's onboard model),
+        the guess is a prior of the match (ScanMatcher.match): where the scan cannot tell
+        positions apart, the guess decides."""
         t0 = time.perf_counter()
-        match = None
         if self.grid.empty:
-            # The known start pose seeds the map.
-            pose, matched, error, fraction, points, iterations = guess, True, 0.0, 1.0, int(scan.valid.sum()), 0
+            return ScanMatch(guess, None, True, time.perf_counter() - t0)
+        result = self.matcher.match(scan, guess, self.grid, guess_cov)
+        good = self._good(result) and (
+            max_shift_m is None or math.hypot(result.pose.x - guess.x, result.pose.y - guess.y) <= max_shift_m)
+        return ScanMatch(guess, result, good, time.perf_counter() - t0)
+
+    def integrate(self, scan: LaserScan, pose: Pose2, match: ScanMatch | None = None) -> Estimate:
+        """The map update: ``scan`` taken at ``pose`` enters the map, and the estimate is
+        recorded. ``pose`` is the caller's: a good match's own pose, or that match fused with
+        the caller's prediction (the mission's Kalman filter). With ``match``, a bad one keeps
+        the scan out of the map; without, the pose is trusted (mapping at known poses). Only
+        key scans enter a map that has one (``key_distance_m``, ``key_angle_deg``)."""
+        t0 = time.perf_counter()
+        result = match.result if match is not None else None
+        matched = match.good if match is not None else True
+        seeding = self.grid.empty
+        if result is None:
+            error, fraction, points, iterations = 0.0, 1.0, int(scan.valid.sum()), 0
         else:
-            match = self.matcher.match(scan, guess, self.grid, guess_cov)
-            matched = self._good(match) and (
-                max_shift_m is None or math.hypot(match.pose.x - guess.x, match.pose.y - guess.y) <= max_shift_m)
-            pose = match.pose if matched else guess  # a bad match says nothing better than the guess
-            if matched and fuse is not None:
-                pose = fuse(match)  # the caller's estimate from the match and its own prediction
-            error, fraction, points, iterations = match.inlier_error, match.inlier_fraction, match.points, match.iterations
+            error, fraction, points, iterations = result.inlier_error, result.inlier_fraction, result.points, result.iterations
         updated = False
         vg, vb, yaw_rate = self._velocities(pose, scan.stamp)  # in the frame of the last estimate
         if matched and self._is_key(pose):
@@ -145,13 +168,21 @@ class Slam:
             updated = self.grid.integrate(mapped, pose) > 0
             if updated:
                 self._last_key = pose
-                move = self._record_for_anchor(scan, mapped, pose, seeding=match is None)
+                move = self._record_for_anchor(scan, mapped, pose, seeding=seeding)
                 if move is not None:
                     pose = move.compose(pose)  # the estimate in the re-anchored map's frame
+        spent = time.perf_counter() - t0 + (match.time_s if match is not None else 0.0)
         estimate = Estimate(pose, scan.stamp, matched, updated, error, fraction, points, iterations,
-                            time.perf_counter() - t0, vg, vb, yaw_rate, match)
+                            spent, vg, vb, yaw_rate, result)
         self.estimates.append(estimate)
         return estimate
+
+    def update(self, scan: LaserScan, guess: Pose2, max_shift_m: float | None = None, guess_cov=None) -> Estimate:
+        """``match`` and ``integrate`` in one, for a caller with no estimate of its own: a good
+        match's pose is the estimate and where the scan enters the map; after a bad one the
+        estimate is the guess, and the map is left alone."""
+        match = self.match(scan, guess, max_shift_m, guess_cov)
+        return self.integrate(scan, match.pose, match)
 
     def restart(self, scan: LaserScan, pose: Pose2) -> Estimate:
         """Gives up the map (kept in ``submaps``) and starts a new one, seeded with ``scan``
