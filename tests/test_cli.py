@@ -13,7 +13,8 @@ import rotornav
 from rotornav.cli import app
 from rotornav.config import load_settings
 from rotornav.io.tum import read_tum
-from rotornav.world import load, read_map
+from rotornav.io.map_server import read_map
+from rotornav.world import load
 
 runner = CliRunner()
 

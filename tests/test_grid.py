@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from rotornav import LaserRangeFinder, LaserScan, OccupancyGrid, Pose2
-from rotornav.world import free_raster, generate, read_map
+from rotornav.io.map_server import read_map, write_grid_map
+from rotornav.world import free_raster, generate
 from conftest import brute_point_distances
 
 CELL = 0.01
@@ -178,7 +179,7 @@ def test_write_map_round_trip(tmp_path):
     grid = OccupancyGrid(cell_m=0.05)
     for x, y in zip(xs, ys):
         grid.add_hits(x, y)
-    grid.write_map(tmp_path / "map.yaml")
+    write_grid_map(tmp_path / "map.yaml", grid)
     m = read_map(tmp_path / "map.yaml")
     assert m.resolution_m == 0.05
     rows, cols = np.nonzero(m.occupied)

@@ -7,7 +7,8 @@ import pytest
 from PIL import Image
 
 from rotornav import World
-from rotornav.world import MapFileError, load, read_map, walls_from_occupancy, write_map, write_world_map
+from rotornav.io.map_server import MapFileError, read_map, write_map
+from rotornav.world import load, walls_from_occupancy, write_world_map
 from rotornav.world.loaders import read_movingai
 from conftest import brute_point_distances
 

@@ -141,7 +141,7 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
         return call
 
     heli = controllers["linear"].helicopter
-    sim_dt = settings.maneuver.sim_dt_s
+    sim_dt = settings.vehicle.sim_dt_s
     sim_controls = np.tile(hover.controls, (round(10.0 / sim_dt), 1))
     cases: dict[str, Callable[[int], object]] = {
         # One 1081-beam scan with noise in the office world.

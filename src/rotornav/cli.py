@@ -185,6 +185,7 @@ def slam(
 
     from rotornav.evaluation import evaluate
     from rotornav.io.logs import LogFileError, open_log
+    from rotornav.io.map_server import write_grid_map
     from rotornav.io.runs import make_run_dir
     from rotornav.io.tum import write_tum
     from rotornav.replay import LOG_PRESET, replay
@@ -215,7 +216,7 @@ def slam(
     estimated = [e.pose for e in result.estimates]
     write_tum(folder / "trajectory.tum", stamps, estimated)
     whole_map = result.slam.whole_map()  # with restarts, every map SLAM began, merged
-    whole_map.write_map(folder / "map.yaml", map_resolution_m)
+    write_grid_map(folder / "map.yaml", whole_map, map_resolution_m)
     summary = {"log": str(log_path), "motion": motion, "skipped_messages": dict(log.skipped), **result.summary()}
     trajectories = {"estimate": estimated}
     if result.references is not None:
@@ -522,6 +523,7 @@ def fly(
     import sys
 
     from rotornav.geometry import Pose2
+    from rotornav.io.map_server import write_grid_map
     from rotornav.io.runs import make_run_dir
     from rotornav.io.tables import write_csv
     from rotornav.io.tum import write_tum
@@ -559,7 +561,7 @@ def fly(
     write_tum(folder / "true.tum", T["t"], [Pose2(x, y, p) for x, y, p in zip(T["x"], T["y"], T["psi"])])
     write_tum(folder / "estimated.tum", result.slam_t, [Pose2(*p) for p in result.slam_estimated])
     write_csv(folder / "telemetry.csv", T)
-    result.grid.write_map(folder / "map.yaml")
+    write_grid_map(folder / "map.yaml", result.grid)
     write_world_map(w, folder / "world.yaml", settings.world.map_resolution_m)
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
     radius = settings.vehicle.radius_m

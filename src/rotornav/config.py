@@ -216,6 +216,7 @@ class VehicleSettings(_Settings):
     stabilizer: Literal["off", "damping", "hold"] = Field("hold", description="the attitude stabiliser the paper assumes: off, damping (rate gyros) or hold (rate and attitude feedback)")
     stab_rate_gain: tuple[float, float, float] = Field((0.02, 0.04, 0.08), description="rad of lateral cyclic, longitudinal cyclic and tail collective per rad/s of roll, pitch and yaw rate")
     stab_attitude_gain: tuple[float, float] = Field((0.15, 0.25), description="hold: rad of lateral and longitudinal cyclic per rad of roll and pitch")
+    sim_dt_s: float = Field(0.01, gt=0, le=0.1, description="RK4 step of the nonlinear model that flies the true vehicle (sim), s")
 
     @property
     def radius_m(self) -> float:
@@ -298,7 +299,6 @@ class ManeuverSettings(_Settings):
     wind_sigma_mps: float = Field(0.0, ge=0, le=20, description="wind gusts: a fresh N(0, sigma) on each earth axis every command step, m/s (paper: 0.2)")
     command_noise: float = Field(0.0, ge=0, le=1, description="command noise, one sigma, as a fraction of each command (paper: 2 %)")
     command_noise_deg: float = Field(0.0, ge=0, le=10, description="... plus this much, one sigma, on each command, deg (the paper's closed-loop figure: 0.5)")
-    sim_dt_s: float = Field(0.01, gt=0, le=0.1, description="RK4 step of the nonlinear model that flies the commands, s")
 
 
 class WorldSettings(_Settings):

@@ -16,12 +16,11 @@ import numpy as np
 
 from rotornav.config import CONTROL_NAMES, PirouetteSettings, Settings, SlalomSettings
 from rotornav.control.inverse_simulation import InverseSimulation, tracking_target
-from rotornav.control.limiter import Limiter
 from rotornav.control.reference import smooth_step, smooth_step_integral
-from rotornav.geometry import wrap_angle
+from rotornav.geometry import Pose2, wrap_angle
 from rotornav.sim.disturbances import Disturbances
-from rotornav.vehicle.model import flip_frame, heading, position, velocity
-from rotornav.vehicle.trim import trim
+from rotornav.sim.simulator import Simulator
+from rotornav.vehicle.model import heading, position, velocity
 
 MANEUVERS: tuple[str, ...] = ("slalom", "pirouette")
 ALTITUDE_M = 1.0  # height of both courses above the floor, m
@@ -146,28 +145,25 @@ def fly(traj: Trajectory, settings: Settings, rng: np.random.Generator | None = 
         controller: InverseSimulation | None = None, progress=None, abort_error_m: float = 2.0) -> Flight:
     """Flies ``traj``: at each command step the inverse simulation computes the controls from
     the current state, the limiter and the disturbances act, and the nonlinear model flies
-    them for one step (RK4 at ``maneuver.sim_dt_s``). The flight stops early, saying why in
+    them for one step (the Simulator in free space, RK4 at ``vehicle.sim_dt_s``). The flight stops early, saying why in
     ``Flight.stopped``, when it strays ``abort_error_m`` from the trajectory or its state
     stops being finite: the manoeuvre is beyond the vehicle."""
     rng = rng or np.random.default_rng(0)
     cs, ms = settings.control, settings.maneuver
     ivs = controller or InverseSimulation(settings.vehicle, cs)
     ivs.reset()
-    heli, limiter = ivs.helicopter, Limiter(cs)
-    dist = Disturbances(ms.wind_sigma_mps, ms.command_noise, ms.command_noise_deg)
-    substeps = max(1, round(cs.step_s / ms.sim_dt_s))
     n = len(traj.t)
-    start_speed = float(np.hypot(*traj.velocity[0, :2]))
-    start_trim = trim(heli, start_speed)  # the flight starts trimmed at the trajectory's speed
-    state = start_trim.state.copy()
-    state[6] = -traj.heading[0]
-    state[12:15] = flip_frame(traj.position[0])
+    x0, y0, z0 = traj.position[0]
+    # The flight starts trimmed at the trajectory's speed, in the manoeuvre's disturbances.
+    sim = Simulator(None, settings, Pose2(float(x0), float(y0), float(traj.heading[0])), rng,
+                    Disturbances(ms.wind_sigma_mps, ms.command_noise, ms.command_noise_deg),
+                    speed_mps=float(np.hypot(*traj.velocity[0, :2])), altitude_m=float(z0))
+    state = sim.state
     states = np.empty((n, len(state)))
     commanded, applied = np.full((n, 4), np.nan), np.full((n, 4), np.nan)
     wind, iterations = np.zeros((n, 3)), np.zeros(n, dtype=int)
     saturation: list[tuple[float, str]] = []
-    previous = start_trim.controls.copy()
-    last_applied = previous.copy()
+    previous = sim.start_trim.controls.copy()
     stopped = None
     for k in range(n):
         states[k] = state
@@ -189,10 +185,8 @@ def fly(traj: Trajectory, settings: Settings, rng: np.random.Generator | None = 
         result = ivs.step(state, previous, target)
         saturation += [(float(traj.t[k]), name) for name in result.saturated]
         commanded[k], iterations[k] = result.controls, result.iterations
-        applied[k] = limiter(dist.noisy(result.controls, rng), last_applied, cs.step_s)
-        wind[k] = dist.wind(rng)
-        state = heli.simulate(state, applied[k], cs.step_s, substeps, wind=flip_frame(wind[k])[None, :])[-1]
-        previous, last_applied = result.controls, applied[k]
+        step = sim.step(result.controls, cs.step_s)
+        applied[k], wind[k], state, previous = step.applied, step.wind, sim.state, result.controls
         if progress:
             progress(k + 1, n - 1)
     return Flight(traj, states[:n], commanded[:n], applied[:n], wind[:n], saturation, iterations[:n], stopped)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rotornav.io.logs import LaserLog, LogFileError, LogRecord, stamps_usable
+from rotornav.io.laser_log import LaserLog, LogFileError, LogRecord, stamps_usable
 from rotornav.sensors.laser import LaserScan
 
 LASER_TYPES = ("sensor_msgs/msg/LaserScan", "sensor_msgs/LaserScan")

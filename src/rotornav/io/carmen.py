@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from rotornav.geometry import Pose2
-from rotornav.io.logs import LaserLog, LogFileError, LogRecord, stamps_usable
+from rotornav.io.laser_log import LaserLog, LogFileError, LogRecord, stamps_usable
 from rotornav.sensors.laser import LaserScan
 
 

@@ -1,57 +1,12 @@
-"""Recorded laser data: one interface (``len``, ``[i]``) over CARMEN logs and ROS bags."""
+"""Recorded laser data: one reader (open_log) over CARMEN logs and ROS bags, by the file's name."""
 
 from __future__ import annotations
 
-from collections import Counter
-from dataclasses import dataclass, field
 from pathlib import Path
 
-from rotornav.geometry import Pose2
-from rotornav.sensors.laser import LaserScan
-
-
-class LogFileError(ValueError):
-    """A log could not be read; the message names the file and, where it applies, the line."""
-
-
-@dataclass(frozen=True)
-class LogRecord:
-    """One laser message of a log: the scan and, where the log has one, its reference pose."""
-
-    scan: LaserScan
-    reference: Pose2 | None = None
-
-
-@dataclass
-class LaserLog:
-    """The laser messages of a log in recorded order. ``skipped`` counts the other messages
-    by type; ``stamps_usable`` is False when the log's times are not strictly increasing
-    (the scans are then stamped 0, 1, 2, ...)."""
-
-    path: Path
-    records: list[LogRecord]
-    skipped: Counter = field(default_factory=Counter)
-    stamps_usable: bool = True
-
-    def __len__(self) -> int:
-        return len(self.records)
-
-    def __getitem__(self, i: int) -> LogRecord:
-        return self.records[i]
-
-    @property
-    def has_reference(self) -> bool:
-        return bool(self.records) and all(r.reference is not None for r in self.records)
-
-
-def stamps_usable(stamps) -> bool:
-    """True when at least 95 % of the steps between stamps are positive: logs printed with
-    few digits repeat their times, and then the times say nothing about the motion."""
-    import numpy as np
-
-    steps = np.diff(np.asarray(stamps, dtype=float))
-    return bool(len(steps) == 0 or np.mean(steps > 0) >= 0.95)
-
+from rotornav.io.bags import read_bag
+from rotornav.io.carmen import read_carmen
+from rotornav.io.laser_log import LaserLog, LogFileError, LogRecord, stamps_usable
 
 BAG_SUFFIXES = (".bag", ".mcap", ".db3")
 CARMEN_SUFFIXES = (".log", ".clf")
@@ -82,11 +37,10 @@ def open_log(path: str | Path, topic: str | None = None, range_max_m: float | No
         raise LogFileError(f"{path}: no such file or folder")
     kind = _log_format(path)
     if kind == "bag":
-        from rotornav.io.bags import read_bag
-
         return read_bag(path, topic)
     if kind == "carmen":
-        from rotornav.io.carmen import read_carmen
-
         return read_carmen(path, range_max_m)
     raise LogFileError(f"{path}: unknown log format (use CARMEN .log/.clf[.gz], ROS .bag, a ROS 2 bag folder, .db3 or .mcap)")
+
+
+__all__ = ["LaserLog", "LogFileError", "LogRecord", "is_log_path", "open_log", "stamps_usable"]

@@ -29,19 +29,24 @@ class SimStep:
 
 
 class Simulator:
-    """The true vehicle starts in hover at ``start`` (z = ``mission.altitude_m``)."""
+    """The true vehicle starts trimmed at ``start`` (z = ``altitude_m``, default
+    ``mission.altitude_m``), in hover or, with ``speed_mps``, in forward flight along its
+    heading. ``world`` None is free space: no walls to touch and no laser. The disturbances
+    are the mission's unless given (the manoeuvres bring their own)."""
 
-    def __init__(self, world, settings: Settings, start: Pose2, rng: np.random.Generator):
+    def __init__(self, world, settings: Settings, start: Pose2, rng: np.random.Generator,
+                 disturbances: Disturbances | None = None, speed_mps: float = 0.0, altitude_m: float | None = None):
         self.world, self.settings, self.rng = world, settings, rng
         self.helicopter = Helicopter(settings.vehicle)
-        hover = trim(self.helicopter, 0.0)
-        self.state = hover.state.copy()
+        self.start_trim = trim(self.helicopter, speed_mps)
+        self.state = self.start_trim.state.copy()
         self.state[6] = -start.psi
-        self.state[12:15] = flip_frame([start.x, start.y, settings.mission.altitude_m])
-        self.applied = hover.controls.copy()
+        z = settings.mission.altitude_m if altitude_m is None else altitude_m
+        self.state[12:15] = flip_frame([start.x, start.y, z])
+        self.applied = self.start_trim.controls.copy()
         self.limiter = Limiter(settings.control)
         m = settings.mission
-        self.disturbances = Disturbances(m.wind_sigma_mps, m.command_noise, m.command_noise_deg)
+        self.disturbances = disturbances or Disturbances(m.wind_sigma_mps, m.command_noise, m.command_noise_deg)
         self.laser = LaserRangeFinder(settings.laser)
         self.radius_m = settings.vehicle.radius_m
         self.t = 0.0
@@ -60,20 +65,21 @@ class Simulator:
 
     def step(self, command, dt_s: float) -> SimStep:
         """Flies ``command`` (rad) for ``dt_s``: noise, then the limiter, then the model (RK4
-        at about ``maneuver.sim_dt_s``) in this step's gust; the disc is checked against the
-        walls at each laser period within the step."""
+        at about ``vehicle.sim_dt_s``) in this step's gust; the disc is checked against the
+        walls at each laser period within the step (in free space: one stretch, no check)."""
         applied = self.limiter(self.disturbances.noisy(command, self.rng), self.applied, dt_s)
         wind = self._wind()
-        n = max(1, round(dt_s * self.settings.laser.rate_hz))
-        substeps = max(1, math.ceil(dt_s / n / self.settings.maneuver.sim_dt_s))
+        n = 1 if self.world is None else max(1, round(dt_s * self.settings.laser.rate_hz))
+        substeps = max(1, math.ceil(dt_s / n / self.settings.vehicle.sim_dt_s))
         states = self.helicopter.simulate(self.state, np.tile(applied, (n, 1)), dt_s / n, substeps,
                                           wind=np.tile(flip_frame(wind), (n, 1)))
-        xy = np.array([position(s)[:2] for s in states[1:]])
-        free = self.world.disc_free(xy[:, 0], xy[:, 1], self.radius_m)
         collision = None
-        if not np.all(free):
-            k = int(np.argmin(free))
-            collision = (float(xy[k, 0]), float(xy[k, 1]))
+        if self.world is not None:
+            xy = np.array([position(s)[:2] for s in states[1:]])
+            free = self.world.disc_free(xy[:, 0], xy[:, 1], self.radius_m)
+            if not np.all(free):
+                k = int(np.argmin(free))
+                collision = (float(xy[k, 0]), float(xy[k, 1]))
         self.state, self.applied = states[-1], applied
         self.t += dt_s
         return SimStep(applied, wind, collision)

@@ -12,7 +12,6 @@ from rotornav import _core
 from rotornav.config import GridSettings
 from rotornav.geometry import GridFrame, Pose2
 from rotornav.sensors.laser import LaserScan
-from rotornav.world.map_server import write_map
 
 
 @dataclass(frozen=True)
@@ -187,11 +186,3 @@ class OccupancyGrid:
             raise ValueError(f"min_hits must be at least 1, got {min_hits}")
         blocked = self._grid.coarsen(factor, self._threshold(threshold), i0, j0, nx, ny, int(min_hits), bool(free_space)).astype(bool)
         return CoarseGrid(i0 * factor * self.cell_m, j0 * factor * self.cell_m, factor * self.cell_m, blocked)
-
-    def write_map(self, yaml_path: str | Path, resolution_m: float | None = None, threshold: int | None = None) -> Path:
-        """Writes the obstacles as map_server YAML + PGM at ``resolution_m`` (a whole
-        multiple of the cell; default the cell). Cells with no hits are written unknown:
-        the grid holds hits only, not free space."""
-        coarse = self.coarsen(resolution_m or self.cell_m, None, threshold)
-        known = coarse.blocked  # only hits are known
-        return write_map(yaml_path, coarse.blocked, coarse.cell_m, (coarse.x0, coarse.y0), known=known)

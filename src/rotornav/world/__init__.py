@@ -3,7 +3,6 @@
 from rotornav.world.from_log import world_from_log
 from rotornav.world.generators import DEFAULT_RADIUS_M, GENERATORS, generate
 from rotornav.world.loaders import load, walls_from_occupancy, world_from_spec, world_raster, write_world_map
-from rotornav.world.map_server import MapFileError, read_map, write_map
 from rotornav.world.raster import FreeRaster, connected, default_endpoints, free_raster, route
 from rotornav.world.world import Door, World
 
@@ -12,19 +11,19 @@ __all__ = [
     "Door",
     "GENERATORS",
     "FreeRaster",
-    "MapFileError",
+    
     "World",
     "connected",
     "default_endpoints",
     "free_raster",
     "generate",
     "load",
-    "read_map",
+    
     "route",
     "walls_from_occupancy",
     "world_from_log",
     "world_from_spec",
     "world_raster",
-    "write_map",
+    
     "write_world_map",
 ]

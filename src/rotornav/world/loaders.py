@@ -9,7 +9,7 @@ import numpy as np
 from rotornav import _core
 from rotornav.geometry import GridFrame
 from rotornav.world.contours import place_pixels, straight_walls
-from rotornav.world.map_server import MapFileError, read_map, write_map
+from rotornav.io.map_server import MapFileError, read_map, write_map
 from rotornav.world.world import World
 
 MOVINGAI_PASSABLE = frozenset(".GS")  # open ground, open ground, swamp (passable, slower)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from rotornav.world.map_server import MapFileError
+from rotornav.io.map_server import MapFileError
 
 
 @dataclass(frozen=True)

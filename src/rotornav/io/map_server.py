@@ -196,3 +196,11 @@ def write_map(
     }
     write_text_atomic(yaml_path, yaml.safe_dump(meta, sort_keys=False))
     return yaml_path
+
+
+def write_grid_map(yaml_path: str | Path, grid, resolution_m: float | None = None, threshold: int | None = None) -> Path:
+    """Writes a SLAM grid's obstacles (OccupancyGrid.coarsen at ``resolution_m``, a whole
+    multiple of its cell; default the cell) as map_server YAML + PGM. Cells with no hits are
+    written unknown: the grid holds hits only, not free space."""
+    coarse = grid.coarsen(resolution_m or grid.cell_m, None, threshold)
+    return write_map(yaml_path, coarse.blocked, coarse.cell_m, (coarse.x0, coarse.y0), known=coarse.blocked)
