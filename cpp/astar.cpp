@@ -1,4 +1,4 @@
-#include "astar.hpp"
+#include "rotornav/astar.hpp"
 
 #include <algorithm>
 #include <cmath>

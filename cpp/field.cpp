@@ -1,4 +1,4 @@
-#include "field.hpp"
+#include "rotornav/field.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,8 +1,8 @@
-#include "grid.hpp"
+#include "rotornav/grid.hpp"
 
-#include "neighbourhood.hpp"
-#include "ray.hpp"
-#include "tiles.hpp"
+#include "rotornav/neighbourhood.hpp"
+#include "rotornav/ray.hpp"
+#include "rotornav/tiles.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "heli.hpp"
+#include "rotornav/heli.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "match.hpp"
+#include "rotornav/match.hpp"
 
 #include <algorithm>
 #include <cmath>

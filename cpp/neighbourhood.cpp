@@ -1,4 +1,4 @@
-#include "neighbourhood.hpp"
+#include "rotornav/neighbourhood.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
-#include "raycast.hpp"
+#include "rotornav/raycast.hpp"
 
-#include "ray.hpp"
+#include "rotornav/ray.hpp"
 
 #include <algorithm>
 #include <cmath>

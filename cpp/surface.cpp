@@ -1,6 +1,6 @@
-#include "surface.hpp"
+#include "rotornav/surface.hpp"
 
-#include "neighbourhood.hpp"
+#include "rotornav/neighbourhood.hpp"
 
 #include <algorithm>
 #include <cmath>

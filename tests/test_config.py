@@ -88,3 +88,48 @@ def test_every_setting_says_in_one_line_what_it_is():
     notes = Path(__file__).parents[1] / "docs" / "settings_notes.md"
     named = re.findall(r"^### `([\w.]+)`", notes.read_text(), flags=re.M)
     assert named and not set(named) - set(leaves), set(named) - set(leaves)
+
+
+def test_the_core_takes_every_value_from_the_settings(monkeypatch):
+    """One source for every setting: the C++ settings structs hold zeros, not defaults of
+    their own, and the Python wrappers set every field of them from the pydantic settings.
+    Each struct is swapped for a recorder of the fields set while the wrapper builds it; a
+    C++ field left unset would read its zero, so it must be in the record (or be an input the
+    caller sets per call: the match's prior, from the guess's covariance)."""
+    from rotornav import _core
+    from rotornav.config import MatcherSettings, PlannerSettings, VehicleSettings
+    from rotornav.control.inverse_simulation import InverseSimulation
+    from rotornav.planning.field import core_settings as field_settings
+    from rotornav.slam.matcher import core_settings as match_settings
+    from rotornav.vehicle.model import core_params
+
+    def fields(cls) -> set[str]:
+        return {k for k, v in vars(cls).items() if isinstance(v, property)}
+
+    def recorded(name: str, build, vectors: tuple[str, ...] = ()) -> tuple[set[str], set[str]]:
+        cls, seen = getattr(_core, name), set()
+        # The struct as C++ makes it: all zeros, every field.
+        assert all(getattr(cls(), k) == 0 for k in fields(cls)), name
+
+        class Recorder:
+            def __setattr__(self, key, value):
+                assert key in fields(cls), f"{name} has no field {key}"
+                seen.add(key)
+
+            def set_vectors(self, *values):
+                seen.update(vectors)
+
+        monkeypatch.setattr(_core, name, Recorder)
+        build()
+        monkeypatch.setattr(_core, name, cls)
+        return fields(cls) | set(vectors), seen
+
+    per_call = {"prior_xx", "prior_xy", "prior_yy"}
+    want, got = recorded("MatchSettings", lambda: match_settings(MatcherSettings(), 1, 30.0))
+    assert want - per_call == got, want - per_call - got
+    want, got = recorded("FieldSettings", lambda: field_settings(PlannerSettings(), 1))
+    assert want == got, want - got
+    want, got = recorded("HeliParams", lambda: core_params(VehicleSettings()))  # the default stabiliser: hold
+    assert want == got, want - got
+    want, got = recorded("IsSettings", lambda: InverseSimulation(), ("weights_u", "weights_h", "c_min", "c_max"))
+    assert want == got, want - got

@@ -25,34 +25,35 @@ using State = std::array<double, NS>;
 using Controls = std::array<double, NU>;
 using Vec3 = std::array<double, 3>;
 
+// Every value comes from the caller (rotornav's Python settings): the zeros are no defaults.
 struct Params {
-  double mass_kg = 0.34;
-  double gravity = 9.80665;
-  double air_density = 1.225;
+  double mass_kg = 0;
+  double gravity = 0;
+  double air_density = 0;
   // Main rotor (turns counter-clockwise seen from above).
-  double radius_m = 0.276;
-  double omega_rad_s = 280.0;
-  double blades = 2.0;
-  double chord_m = 0.0206;
-  double lift_slope = 5.5;        // per rad
-  double profile_drag = 0.02;     // blade profile drag coefficient
-  double induced_factor = 1.15;   // induced power over ideal momentum theory
-  double lock_number = 5.0;       // aerodynamic over inertial flapping forces
-  double hub_stiffness = 0.87;    // flapping spring, N m/rad
-  double hub_height_m = 0.084;    // rotor hub above the centre of gravity
+  double radius_m = 0;
+  double omega_rad_s = 0;
+  double blades = 0;
+  double chord_m = 0;
+  double lift_slope = 0;  // per rad
+  double profile_drag = 0;  // blade profile drag coefficient
+  double induced_factor = 0;  // induced power over ideal momentum theory
+  double lock_number = 0;  // aerodynamic over inertial flapping forces
+  double hub_stiffness = 0;  // flapping spring, N m/rad
+  double hub_height_m = 0;  // rotor hub above the centre of gravity
   // Body.
-  double ixx = 0.00103, iyy = 0.00195, izz = 0.0016;  // kg m^2
-  double area_x = 0.0127, area_y = 0.028, area_z = 0.019;  // fuselage drag areas, m^2
+  double ixx = 0, iyy = 0, izz = 0;  // kg m^2
+  double area_x = 0, area_y = 0, area_z = 0;  // fuselage drag areas, m^2
   // Tail rotor (thrust to the right balances the main rotor's torque).
-  double tr_radius_m = 0.041;
-  double tr_omega_rad_s = 1456.0;
-  double tr_blades = 2.0;
-  double tr_chord_m = 0.012;
-  double tr_arm_m = 0.30;         // behind the centre of gravity
-  double tr_height_m = 0.03;      // above the centre of gravity
+  double tr_radius_m = 0;
+  double tr_omega_rad_s = 0;
+  double tr_blades = 0;
+  double tr_chord_m = 0;
+  double tr_arm_m = 0;  // behind the centre of gravity
+  double tr_height_m = 0;  // above the centre of gravity
   // Stabiliser (the RC gyros and flybar): feedback added to the pilot's commands.
-  double stab_kp = 0.0, stab_kq = 0.0, stab_kr = 0.0;       // rad of control per rad/s
-  double stab_kphi = 0.0, stab_ktheta = 0.0;                // rad of control per rad
+  double stab_kp = 0, stab_kq = 0, stab_kr = 0;  // rad of control per rad/s
+  double stab_kphi = 0, stab_ktheta = 0;  // rad of control per rad
 };
 
 // What the rotor did during one evaluation of the model.
@@ -92,7 +93,7 @@ struct Linear {
   bool aero_only = false;
   std::array<double, NL * NL> a_aero{};
   std::array<double, NL> f0{};
-  double gravity = 9.80665, ixx = 1, iyy = 1, izz = 1;
+  double gravity = 0, ixx = 0, iyy = 0, izz = 0;  // set with aero_only (set_aero_only)
 };
 
 // The rigid-body part of the nine state rates: gravity over mass, Coriolis and gyroscopic
@@ -106,14 +107,15 @@ void linear_step(const Linear& m, std::array<double, NL>* s, const Controls& c, 
 // velocity (wind-free, model frames) and the heading.
 std::array<double, 4> outputs(const double* s9);
 
+// Every value comes from the caller (rotornav's Python settings): the zeros are no defaults.
 struct IsSettings {
-  double step_s = 0.1;       // the controls are held over this
-  int substeps = 10;         // integration steps inside it
-  int max_iterations = 8;    // Newton iterations
-  double tolerance = 1e-7;   // ... until the weighted output residual is below this
-  double fd_step = 1e-4;     // finite-difference step on the controls, rad
+  double step_s = 0;  // the controls are held over this
+  int substeps = 0;  // integration steps inside it
+  int max_iterations = 0;  // Newton iterations
+  double tolerance = 0;  // ... until the weighted output residual is below this
+  double fd_step = 0;  // finite-difference step on the controls, rad
   Controls weights_u{};      // smoothing: penalty on (c - c_prev)^2 per control (0 = exact)
-  std::array<double, 4> weights_h{1, 1, 1, 1};  // output weights (s/m, s/m, s/m, 1/rad)
+  std::array<double, 4> weights_h{};  // output weights (s/m, s/m, s/m, 1/rad)
   Controls c_min{}, c_max{};  // control limits
 };
 

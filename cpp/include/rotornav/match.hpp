@@ -6,66 +6,67 @@
 #include <cstdint>
 #include <vector>
 
-#include "grid.hpp"
+#include "rotornav/grid.hpp"
 
 namespace rotornav {
 
+// Every value comes from the caller (rotornav's Python settings): the zeros are no defaults.
 struct MatchSettings {
   // Adaptive direct search over the shift (dx, dy, dpsi) of the true pose in the guess frame.
-  double step_xy_m = 0.05;        // first step in x and y
-  double step_psi_rad = 0.0175;   // first step in heading
-  double max_step_xy_m = 0.4;     // a step grows on success up to this
-  double max_step_psi_rad = 0.1;
-  double tol_xy_m = 0.0005;       // the search ends when every step is below its tolerance
-  double tol_psi_rad = 0.0002;
-  double grow = 2.0;              // step factor after a successful move
-  double shrink = 0.5;            // step factor after a failed one
-  int max_evaluations = 400;      // per search pass
+  double step_xy_m = 0;  // first step in x and y
+  double step_psi_rad = 0;  // first step in heading
+  double max_step_xy_m = 0;  // a step grows on success up to this
+  double max_step_psi_rad = 0;
+  double tol_xy_m = 0;  // the search ends when every step is below its tolerance
+  double tol_psi_rad = 0;
+  double grow = 0;  // step factor after a successful move
+  double shrink = 0;  // step factor after a failed one
+  int max_evaluations = 0;  // per search pass
   // Filters and norm of step 7 and 8.
-  double sigma_m = 0.01;          // expected range error, one sigma: a constant part ...
-  double sigma_rel = 0.015;       // ... plus this fraction of the range; errors are scored in sigmas
-  double gate = 3.0;              // errors beyond this many sigmas count as this (outliers, occlusions)
-  double jump_m = 0.1;            // no interpolation across a virtual-scan jump larger than this
-  int norm = 1;                   // 1: mean absolute error, 2: mean squared error
-  int first_stride = 2;           // the first pass uses (and casts) every k-th beam, each re-cast halves k
-  int min_points = 20;            // fewer common points: no match
+  double sigma_m = 0;  // expected range error, one sigma: a constant part ...
+  double sigma_rel = 0;  // ... plus this fraction of the range; errors are scored in sigmas
+  double gate = 0;  // errors beyond this many sigmas count as this (outliers, occlusions)
+  double jump_m = 0;  // no interpolation across a virtual-scan jump larger than this
+  int norm = 0;  // 1: mean absolute error, 2: mean squared error
+  int first_stride = 0;  // the first pass uses (and casts) every k-th beam, each re-cast halves k
+  int min_points = 0;  // fewer common points: no match
   // Virtual scans.
-  std::uint16_t threshold = 1;    // hits that make a cell an obstacle
-  double virtual_window_m = 0.03;   // > 0: hit-weighted mean depth over this window past the first cell
-  double virtual_window_rel = 0.15; // ... plus this fraction of the range
-  int virtual_recentre = 0;         // mean-shift steps of that window (HitGrid::virtual_scan)
-  double max_range_m = 30.0;      // virtual rays end here
-  int recasts = 2;                // re-cast at the improved estimate and search again (0: Algorithm 1)
-  double recast_xy_m = 0.002;     // ... unless the last pass moved less than this
-  double recast_psi_rad = 0.0005; // ... and turned less than this
+  std::uint16_t threshold = 0;  // hits that make a cell an obstacle
+  double virtual_window_m = 0;  // > 0: hit-weighted mean depth over this window past the first cell
+  double virtual_window_rel = 0;  // ... plus this fraction of the range
+  int virtual_recentre = 0;  // mean-shift steps of that window (HitGrid::virtual_scan)
+  double max_range_m = 0;  // virtual rays end here
+  int recasts = 0;  // re-cast at the improved estimate and search again (0: Algorithm 1)
+  double recast_xy_m = 0;  // ... unless the last pass moved less than this
+  double recast_psi_rad = 0;  // ... and turned less than this
   // Correlative coarse start, for large initial errors; disabled when coarse_xy_m <= 0.
-  double coarse_xy_m = 0.0;       // half-width of the translation window
-  double coarse_psi_rad = 0.0;    // half-width of the heading window
-  double coarse_res_psi_rad = 0.0175;  // heading step; the translation step is the field's cell
-  double coarse_max_range_m = 20.0;  // beams beyond this are not used in the coarse start
-  int coarse_stride = 2;          // every k-th beam in the coarse start
-  int coarse_candidates = 1;      // the search refines this many distinct best coarse poses
-  double coarse_retry_error = 0.0; // > 0, without a prior: when the best refined pose ends above this error over every valid point, ...
-  int coarse_retry_candidates = 3;  // ... the search also refines the next best coarse poses, up to this many in all
-  double coarse_prior_xy = 0.0;   // the coarse score loses this per m^2 of distance from the guess ...
-  double coarse_prior_psi = 0.0;  // ... and this per rad^2 of turn from it (0: no prior)
-  double refine_radius_xy_m = 0.0;   // > 0: the search from a coarse pose stays this close to it ...
-  double refine_radius_psi_rad = 0.0; // ... and turns at most this from it
-  double coarse_skip_error = 0.0; // > 0: search from the guess first; below this error, no coarse start ...
-  double coarse_if_moved_m = 0.0; // ... unless it moved farther than this from the guess (0: no such check)
+  double coarse_xy_m = 0;  // half-width of the translation window
+  double coarse_psi_rad = 0;  // half-width of the heading window
+  double coarse_res_psi_rad = 0;  // heading step; the translation step is the field's cell
+  double coarse_max_range_m = 0;  // beams beyond this are not used in the coarse start
+  int coarse_stride = 0;  // every k-th beam in the coarse start
+  int coarse_candidates = 0;  // the search refines this many distinct best coarse poses
+  double coarse_retry_error = 0;  // > 0, without a prior: when the best refined pose ends above this error over every valid point, ...
+  int coarse_retry_candidates = 0;  // ... the search also refines the next best coarse poses, up to this many in all
+  double coarse_prior_xy = 0;  // the coarse score loses this per m^2 of distance from the guess ...
+  double coarse_prior_psi = 0;  // ... and this per rad^2 of turn from it (0: no prior)
+  double refine_radius_xy_m = 0;  // > 0: the search from a coarse pose stays this close to it ...
+  double refine_radius_psi_rad = 0;  // ... and turns at most this from it
+  double coarse_skip_error = 0;  // > 0: search from the guess first; below this error, no coarse start ...
+  double coarse_if_moved_m = 0;  // ... unless it moved farther than this from the guess (0: no such check)
   // A prior on the guess: the objective gains d' A d for a position d (m, global frame) away
   // from the guess, A = [[prior_xx, prior_xy], [prior_xy, prior_yy]] (per m^2, positive
   // semi-definite; all 0: none). Where the scan cannot tell positions apart (along an aisle)
   // the guess decides.
-  double prior_xx = 0.0, prior_xy = 0.0, prior_yy = 0.0;
+  double prior_xx = 0, prior_xy = 0, prior_yy = 0;
   // With a prior and profile_half_m > 0: the scan objective is also taken at profile_steps
   // positions within +- profile_half_m of the estimate along the direction its Hessian is
   // weakest in, and exp(-profile_points * (f - f_min)) weighs them: the mean and variance
   // of that likelihood say where along an aisle the scan alone puts the pose, and how sure
   // it is, where the objective has more than one minimum there.
-  double profile_half_m = 0.0;
-  int profile_steps = 15;
-  double profile_points = 500.0;
+  double profile_half_m = 0;
+  int profile_steps = 0;
+  double profile_points = 0;
   bool has_prior() const { return prior_xx != 0.0 || prior_xy != 0.0 || prior_yy != 0.0; }
   double prior(double dx, double dy) const { return prior_xx * dx * dx + 2.0 * prior_xy * dx * dy + prior_yy * dy * dy; }
 };
@@ -115,15 +116,15 @@ class LikelihoodField {
 };
 
 struct MatchResult {
-  double x = 0, y = 0, psi = 0;   // estimated pose, global frame
-  double error = 0;               // the objective at the estimate: mean truncated error, in sigmas
-  double inlier_rms_m = 0;        // RMS range error of the points within the gate, m
-  double inlier_error = 0;        // mean error of the points within the gate, in sigmas
-  int points = 0;                 // common points used at the estimate
-  int inliers = 0;                // of which within the gate
-  int valid_points = 0;           // valid beams in the real scan
-  int iterations = 0;             // objective evaluations, all passes
-  int passes = 0;                 // search passes (1 + re-casts done)
+  double x = 0, y = 0, psi = 0;  // estimated pose, global frame
+  double error = 0;  // the objective at the estimate: mean truncated error, in sigmas
+  double inlier_rms_m = 0;  // RMS range error of the points within the gate, m
+  double inlier_error = 0;  // mean error of the points within the gate, in sigmas
+  int points = 0;  // common points used at the estimate
+  int inliers = 0;  // of which within the gate
+  int valid_points = 0;  // valid beams in the real scan
+  int iterations = 0;  // objective evaluations, all passes
+  int passes = 0;  // search passes (1 + re-casts done)
   double coarse_score = -1;       // fraction of likelihood of the coarse start (-1: not run)
   // With a prior: the objective's own Hessian in x and y at the estimate (global frame, per
   // m^2; central differences over 10 cm steps, the final pass's virtual scan), beside the

@@ -5,24 +5,25 @@
 #include <cstdint>
 #include <vector>
 
-#include "grid.hpp"
+#include "rotornav/grid.hpp"
 
 namespace rotornav {
 
+// Every value comes from the caller (rotornav's Python settings): the zeros are no defaults.
 struct FieldSettings {
-  double goal_intensity = 1.0;       // I_goal: the attraction's magnitude, N (fictitious)
-  double obstacle_intensity = 0.05;  // I_obst: repulsion per hit and metre of wall at 1 m, N
-  double radius_m = 3.0;             // cells farther than this push nothing
-  double half_angle_rad = 1.0471975511965976;  // only cells within +-60 deg of the heading push
-  double hit_cap = 5.0;              // a cell's hit count weighs at most this much
-  std::uint16_t threshold = 1;       // hits that make a cell an obstacle
+  double goal_intensity = 0;  // I_goal: the attraction's magnitude, N (fictitious)
+  double obstacle_intensity = 0;  // I_obst: repulsion per hit and metre of wall at 1 m, N
+  double radius_m = 0;  // cells farther than this push nothing
+  double half_angle_rad = 0;  // only cells within +-60 deg of the heading push
+  double hit_cap = 0;  // a cell's hit count weighs at most this much
+  std::uint16_t threshold = 0;  // hits that make a cell an obstacle
   // The particle.
-  double mass_kg = 1.0;              // fictitious mass
-  double max_speed_mps = 1.0;
-  double min_turn_radius_m = 0.5;    // curvature never above 1 / this
-  double dt_s = 0.05;
-  double goal_tolerance_m = 0.25;    // the path ends this close to the goal
-  int max_steps = 2000;
+  double mass_kg = 0;  // fictitious mass
+  double max_speed_mps = 0;
+  double min_turn_radius_m = 0;  // curvature never above 1 / this
+  double dt_s = 0;
+  double goal_tolerance_m = 0;  // the path ends this close to the goal
+  int max_steps = 0;
 };
 
 // Resultant force (fx, fy) at (x, y) for heading psi and goal (gx, gy): attraction

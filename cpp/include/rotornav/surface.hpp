@@ -11,7 +11,7 @@
 #include <memory>
 #include <vector>
 
-#include "tiles.hpp"
+#include "rotornav/tiles.hpp"
 
 namespace rotornav {
 
