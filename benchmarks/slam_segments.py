@@ -24,7 +24,8 @@ import numpy as np
 from rotornav.campaign import nested_setting, parse_sets
 from rotornav.config import Settings, merged, settings_from_dict
 from rotornav.io.logs import LaserLog, open_log
-from rotornav.replay import LOG_PRESET, replay
+from rotornav.config import read_preset
+from rotornav.replay import replay
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "slam"
 LOGS = ["intel", "aces", "mit-csail"]
@@ -32,7 +33,7 @@ LOGS = ["intel", "aces", "mit-csail"]
 
 def _settings(overrides: list[str]) -> Settings:
     """The recorded-log preset with KEY=VALUE overrides (as the campaign's --set reads them)."""
-    tree = copy.deepcopy(LOG_PRESET)
+    tree = read_preset("recorded-log")
     for key, values in parse_sets(overrides).items():
         tree = merged(tree, nested_setting(key, values[0]))
     return settings_from_dict(tree, "--set")

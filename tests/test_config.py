@@ -125,7 +125,7 @@ def test_the_core_takes_every_value_from_the_settings(monkeypatch):
         return fields(cls) | set(vectors), seen
 
     per_call = {"prior_xx", "prior_xy", "prior_yy"}
-    want, got = recorded("MatchSettings", lambda: match_settings(MatcherSettings(), 1, 30.0))
+    want, got = recorded("MatchSettings", lambda: match_settings(MatcherSettings(), 1, 30.0, (0.0, 0.015)))
     assert want - per_call == got, want - per_call - got
     want, got = recorded("FieldSettings", lambda: field_settings(PlannerSettings(), 1))
     assert want == got, want - got
@@ -133,3 +133,27 @@ def test_the_core_takes_every_value_from_the_settings(monkeypatch):
     assert want == got, want - got
     want, got = recorded("IsSettings", lambda: InverseSimulation(), ("weights_u", "weights_h", "c_min", "c_max"))
     assert want == got, want - got
+
+
+def test_presets_are_named_files_that_load():
+    """Every preset of rotornav/presets loads over the defaults and says in its first line
+    what it is for; the recorded-log preset changes what it says it changes; a preset laid
+    under a file lets the file win; an unknown name is refused naming the ones there are."""
+    from rotornav.config import preset_names, preset_summary, read_preset
+
+    names = preset_names()
+    assert {"paper", "recorded-log", "utm30lx"} <= set(names)
+    for name in names:
+        assert load_settings(preset=name) != Settings() and preset_summary(name), name
+    log = load_settings(preset="recorded-log")
+    assert (log.grid.cell_m, log.slam.restart_after, log.grid.sided_hits) == (0.02, 1, False)
+    assert read_preset("recorded-log")["slam"]["matcher"]["recasts"] == 2
+    with pytest.raises(ConfigError, match="unknown preset 'nope'.*paper, recorded-log"):
+        load_settings(preset="nope")
+
+
+def test_a_file_over_a_preset_wins(tmp_path):
+    path = tmp_path / "c.yaml"
+    path.write_text("grid:\n  cell_m: 0.05\n")
+    s = load_settings(path, preset="recorded-log")
+    assert s.grid.cell_m == 0.05 and s.slam.restart_after == 1

@@ -89,8 +89,8 @@ def test_the_datasheet_noise_preset_draws_its_sigma_by_range():
     from rotornav.config import load_settings
     from rotornav.world import World
 
-    settings = load_settings("utm30lx")
-    assert settings.laser.range_noise == 0.0 and settings.slam.matcher.sigma_m == 0.03
+    settings = load_settings(preset="utm30lx")
+    assert settings.laser.range_noise == 0.0 and settings.grid.range_noise_m == 0.03
     laser = LaserRangeFinder(settings.laser)
     rng = np.random.default_rng(0)
     for distance, sigma in ((5.0, 0.03), (20.0, 0.05)):

@@ -320,7 +320,8 @@ def coarse_search(scene_grid, scan, guess, settings, levels):
 
     field = _core.LikelihoodField()
     field.build(scene_grid._grid, guess.x, guess.y, 12.0, settings.coarse_res_m, scene_grid.hit_threshold, levels)
-    c = core_settings(settings, scene_grid.hit_threshold, scan.range_max)
+    c = core_settings(settings, scene_grid.hit_threshold, scan.range_max,
+                      (scene_grid.settings.range_noise_m, scene_grid.settings.range_noise_rel))
     r = _core.match_scan(scene_grid._grid, field, scan.ranges, scan.angle_min, scan.angle_increment,
                          scan.range_min, scan.range_max, guess.x, guess.y, guess.psi, c)
     return r, field
@@ -559,7 +560,8 @@ def test_replay_starts_a_new_map_when_the_pose_is_lost():
     from rotornav.bench import lap_poses
     from rotornav.config import settings_from_dict
     from rotornav.io.logs import LaserLog, LogRecord
-    from rotornav.replay import LOG_PRESET, replay
+    from rotornav.config import read_preset
+    from rotornav.replay import replay
 
     world = generate("office", 0)
     laser = LaserRangeFinder(fov_deg=180, increment_deg=1.0, range_noise=0.003)
@@ -570,7 +572,7 @@ def test_replay_starts_a_new_map_when_the_pose_is_lost():
     log = LaserLog(Path("jump.log"), records)
     runs = {}
     for restart_after in (0, 1):
-        tree = copy.deepcopy(LOG_PRESET)
+        tree = read_preset("recorded-log")
         tree["slam"]["restart_after"] = restart_after
         runs[restart_after] = replay(log, settings_from_dict(tree))
     def relation_errors(estimates, start):

@@ -42,7 +42,7 @@ def test_surfaces_seen_from_one_place_keep_their_direction():
     rng = np.random.default_rng(1)
     scans = [wall_scan(rng) for _ in range(20)]
     corrected = OccupancyGrid(GridSettings(surface_block_m=0.04))
-    raw = OccupancyGrid(GridSettings(surface_block_m=0.04, surface_noise_rel=0.0))
+    raw = OccupancyGrid(GridSettings(surface_block_m=0.04, range_noise_rel=0.0))
     for s in scans:
         corrected.integrate(s, Pose2(0, 0, 0))
         raw.integrate(s, Pose2(0, 0, 0))
@@ -103,10 +103,10 @@ def two_rooms():
 
 
 def refine(grid, scan, pose, steps=2):
-    s = MatcherSettings()
+    s, g = MatcherSettings(), grid.settings
     psi, used = grid._surfaces.refine_heading(
         pose.x, pose.y, pose.psi, scan.angle_min, scan.angle_increment, scan.ranges, scan.range_min, scan.range_max,
-        s.sigma_m, s.sigma_rel, s.surface_sigma_m, s.gate, steps, s.surface_radius_m, s.surface_radius_sigmas,
+        s.map_sigma_m + g.range_noise_m, g.range_noise_rel, s.surface_sigma_m, s.gate, steps, s.surface_radius_m, s.surface_radius_sigmas,
         s.surface_max_ratio, s.surface_min_hits, s.min_points)
     return psi, used
 

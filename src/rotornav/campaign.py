@@ -27,7 +27,6 @@ import yaml
 from rotornav.config import (
     WORLD_KINDS,
     ConfigError,
-    Settings,
     load_settings,
     merged,
     planner_margin_m,
@@ -83,7 +82,7 @@ def nested_setting(key: str, value: Any) -> dict:
 @dataclass
 class Campaign:
     """What to run: worlds (kinds or map files) x world seeds x seeds x the values of each
-    setting, over the base settings (a YAML file, or the defaults)."""
+    setting, over the base settings (a named preset and a YAML file over the defaults)."""
 
     worlds: list[str]
     world_seeds: list[int]
@@ -91,11 +90,12 @@ class Campaign:
     sets: dict[str, list[Any]] = field(default_factory=dict)
     config: str | None = None
     time_limit_s: float = 600.0
+    preset: str | None = None
 
     @classmethod
     def from_file(cls, path: str | Path) -> Campaign:
         """A campaign from YAML: worlds, world_seeds, seeds (ranges or lists), set (a mapping
-        of dotted names to lists of values), config, time_limit_s."""
+        of dotted names to lists of values), config, preset, time_limit_s."""
         path = Path(path)
         try:
             data = yaml.safe_load(path.read_text()) or {}
@@ -103,7 +103,7 @@ class Campaign:
             raise CampaignError(f"cannot read campaign file {path}: {error}") from None
         if not isinstance(data, dict):
             raise CampaignError(f"{path}: expected a mapping (worlds, world_seeds, seeds, set, ...)")
-        unknown = set(data) - {"worlds", "world_seeds", "seeds", "set", "config", "time_limit_s"}
+        unknown = set(data) - {"worlds", "world_seeds", "seeds", "set", "config", "preset", "time_limit_s"}
         if unknown:
             raise CampaignError(f"{path}: unknown campaign field(s) {', '.join(sorted(unknown))}")
         worlds = data.get("worlds", ["office"])
@@ -111,7 +111,7 @@ class Campaign:
         as_list = lambda v, what: parse_values(v, what) if isinstance(v, (str, int)) else [int(x) for x in v]  # noqa: E731
         sets = {k: (v if isinstance(v, list) else [v]) for k, v in (data.get("set") or {}).items()}
         return cls(worlds, as_list(data.get("world_seeds", "0"), "world_seeds"), as_list(data.get("seeds", "0"), "seeds"),
-                   sets, data.get("config"), float(data.get("time_limit_s", 600.0)))
+                   sets, data.get("config"), float(data.get("time_limit_s", 600.0)), data.get("preset"))
 
     def runs(self) -> list[dict]:
         """Every run as a plain dict (its parameters and id), settings validated first."""
@@ -120,7 +120,10 @@ class Campaign:
         for w in self.worlds:
             if w not in WORLD_KINDS and not Path(w).exists():
                 raise CampaignError(f"world {w!r} is neither a kind ({', '.join(WORLD_KINDS)}) nor an existing map file")
-        base = load_settings(self.config).model_dump() if self.config else Settings().model_dump()
+        try:
+            base = load_settings(self.config, self.preset).model_dump()
+        except ConfigError as error:
+            raise CampaignError(str(error)) from None
         keys = list(self.sets)
         for k in keys:  # refuse a bad name, then a bad value, before anything runs
             if not _has_key(base, k):
@@ -138,7 +141,7 @@ class Campaign:
         for world, wseed, seed, combo in itertools.product(self.worlds, self.world_seeds, self.seeds, combos):
             params = {"world": world, "world_seed": wseed, "seed": seed, "set": dict(zip(keys, combo))}
             params["id"] = run_id(params)
-            params["config"] = self.config
+            params["config"], params["preset"] = self.config, self.preset
             params["time_limit_s"] = self.time_limit_s
             runs.append(params)
         return runs
@@ -173,7 +176,7 @@ def run_one(params: dict) -> dict:
     limit = float(params.get("time_limit_s") or 0)
     old = None
     try:
-        base = load_settings(params.get("config")).model_dump()
+        base = load_settings(params.get("config"), params.get("preset")).model_dump()
         for k, v in params["set"].items():
             base = merged(base, nested_setting(k, v))
         settings = settings_from_dict(base, "--set")

@@ -42,11 +42,14 @@ def _fail(message: str) -> None:
     raise typer.Exit(2)
 
 
-def _settings(config: Optional[Path], **overrides) -> Settings:
-    """Settings from --config (or the defaults) with the command's options over them;
-    ``overrides`` maps "section.name" (spelt section__name) to a value, None meaning unset."""
+PRESET_HELP = "Named settings under --config: paper, recorded-log, utm30lx (see rotornav config --presets)."
+
+
+def _settings(config: Optional[Path], preset: Optional[str] = None, **overrides) -> Settings:
+    """Settings from --preset and --config over the defaults, with the command's options over
+    them; ``overrides`` maps "section.name" (spelt section__name) to a value, None meaning unset."""
     try:
-        settings = load_settings(config)
+        settings = load_settings(config, preset)
         given = {k: v for k, v in overrides.items() if v is not None}
         if not given:
             return settings
@@ -77,13 +80,22 @@ def main(
 @app.command()
 def config(
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file to validate and print merged with the defaults."),
+    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP),
     plain: bool = typer.Option(False, "--plain", help="Plain YAML without the explanatory comments."),
+    presets: bool = typer.Option(False, "--presets", help="List the named presets and what each is for."),
 ) -> None:
-    """Print every setting as YAML (the defaults, or a file's settings over them).
+    """Print every setting as YAML (the defaults, or a preset's and a file's settings over them).
 
-    Save the output, edit it, and pass it to any command with --config FILE.
+    Save the output, edit it, and pass it to any command with --config FILE; a named preset
+    is chosen with --preset NAME (the measurements behind each default: docs/settings_notes.md).
     """
-    typer.echo(_settings(config).to_yaml(comments=not plain), nl=False)
+    if presets:
+        from rotornav.config import preset_names, preset_summary
+
+        for name in preset_names():
+            typer.echo(f"{name:14s}{preset_summary(name)}")
+        return
+    typer.echo(_settings(config, preset).to_yaml(comments=not plain), nl=False)
 
 
 def resolve_world(spec: str, world_seed: int, settings: Settings):
@@ -115,6 +127,7 @@ def world(
     resolution_m: Optional[float] = typer.Option(None, "--resolution", help="Pixel size of world.pgm, m [settings: world.map_resolution_m].", rich_help_panel="Output"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file.", rich_help_panel="Settings"),
+    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
 ) -> None:
     """Build a world (generate or load it) and write its map and picture.
 
@@ -130,7 +143,7 @@ def world(
     from rotornav.viz import plot_world
     from rotornav.world import write_world_map
 
-    settings = _settings(config, world__movingai_cell_m=cell_m, world__map_resolution_m=resolution_m)
+    settings = _settings(config, preset, world__movingai_cell_m=cell_m, world__map_resolution_m=resolution_m)
     try:
         w = resolve_world(source, world_seed, settings)
         folder = make_run_dir(out, f"world_{w.name}")
@@ -165,7 +178,8 @@ def slam(
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
     motion: str = typer.Option("velocity", "--motion", help="Guess of each scan: velocity (the default: moved on by the last motion, turn included), translation (moved on by the last displacement) or previous (the last matched pose).", rich_help_panel="Input"),
     map_resolution_m: Optional[float] = typer.Option(None, "--map-resolution", help="Pixel size of map.pgm, m [default: the grid cell].", rich_help_panel="Output"),
-    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings laid over the recorded-log preset (see `rotornav config`).", rich_help_panel="Settings"),
+    config: Optional[Path] = typer.Option(None, "--config", help="YAML settings laid over --preset (see `rotornav config`).", rich_help_panel="Settings"),
+    preset: Optional[str] = typer.Option("recorded-log", "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
 ) -> None:
     """Run the laser-only SLAM on a recorded log and write the trajectory, the map and figures.
 
@@ -188,11 +202,11 @@ def slam(
     from rotornav.io.map_server import write_grid_map
     from rotornav.io.runs import make_run_dir
     from rotornav.io.tum import write_tum
-    from rotornav.replay import LOG_PRESET, replay
+    from rotornav.replay import replay
     from rotornav.viz import plot_map
 
     try:
-        settings = load_settings(config, LOG_PRESET)
+        settings = load_settings(config, preset)
     except ConfigError as error:
         _fail(str(error))
     if motion not in ("previous", "translation", "velocity"):
@@ -294,6 +308,7 @@ def plan(
     seed: int = typer.Option(0, "--seed", min=0, help="Seed of the laser noise (with --explore).", rich_help_panel="Mode"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file.", rich_help_panel="Settings"),
+    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
 ) -> None:
     """Plan a flight with A* and the potential field, on the known map or exploring.
 
@@ -310,7 +325,7 @@ def plan(
     from rotornav.io.tum import write_tum
     from rotornav.viz import plot_exploration, plot_plan
 
-    settings = _settings(config, world__movingai_cell_m=cell_m)
+    settings = _settings(config, preset, world__movingai_cell_m=cell_m)
     try:
         w = resolve_world(world_spec, world_seed, settings)
     except UserError as error:
@@ -343,8 +358,8 @@ def plan(
         raise typer.Exit(1)
 
 
-def _heli_settings(config: Optional[Path], stabilizer: Optional[str]):
-    settings = _settings(config, vehicle__stabilizer=stabilizer)
+def _heli_settings(config: Optional[Path], preset: Optional[str], stabilizer: Optional[str]):
+    settings = _settings(config, preset, vehicle__stabilizer=stabilizer)
     from rotornav.vehicle import Helicopter
 
     return settings, Helicopter(settings.vehicle)
@@ -365,6 +380,7 @@ def trim_cmd(
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
     stabilizer: Optional[str] = typer.Option(None, "--stabilizer", help="off, damping or hold [settings: vehicle.stabilizer]."),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (`vehicle.*` are the helicopter's parameters)."),
+    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP),
 ) -> None:
     """Trim the helicopter in hover or steady level flight.
 
@@ -373,7 +389,7 @@ def trim_cmd(
     tail-rotor thrust. Pitch > 0 is nose up, roll > 0 right side down; beta1c > 0 tilts
     the disc forward, beta1s > 0 to the right.
     """
-    _, heli = _heli_settings(config, stabilizer)
+    _, heli = _heli_settings(config, preset, stabilizer)
     summary = _trim_or_fail(heli, speed).summary(heli)
     if as_json:
         typer.echo(json.dumps(summary, indent=2))
@@ -396,6 +412,7 @@ def linearize(
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
     stabilizer: Optional[str] = typer.Option(None, "--stabilizer", help="off, damping or hold [settings: vehicle.stabilizer]."),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file."),
+    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP),
 ) -> None:
     """The linear model about a trim point (the paper's eq. 7): A, B, C and the eigenvalues.
 
@@ -407,7 +424,7 @@ def linearize(
     from rotornav.vehicle.linearize import LINEAR_STATES, OUTPUTS
     from rotornav.vehicle.linearize import linearize as linearize_model
 
-    _, heli = _heli_settings(config, stabilizer)
+    _, heli = _heli_settings(config, preset, stabilizer)
     model = linearize_model(heli, _trim_or_fail(heli, speed))
     ev = model.eigenvalues
     if as_json:
@@ -439,6 +456,7 @@ def maneuver(
     model: Optional[str] = typer.Option(None, "--model", help="Model the inverse simulation integrates: linear-aero, linear or nonlinear [settings: control.model].", rich_help_panel="Controller"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (`maneuver.slalom.*`, `maneuver.pirouette.*` size the courses).", rich_help_panel="Settings"),
+    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
 ) -> None:
     """Fly an ADS-33 manoeuvre: commands by inverse simulation, flown on the nonlinear model.
 
@@ -458,7 +476,7 @@ def maneuver(
 
     if name not in MANEUVERS:
         _fail(f"unknown manoeuvre {name!r}; choose from {', '.join(MANEUVERS)}")
-    settings = _settings(config, maneuver__wind_sigma_mps=wind, maneuver__command_noise=command_noise, control__model=model)
+    settings = _settings(config, preset, maneuver__wind_sigma_mps=wind, maneuver__command_noise=command_noise, control__model=model)
     try:
         traj = trajectory(name, settings)
         controller = InverseSimulation(settings.vehicle, settings.control)
@@ -510,6 +528,7 @@ def fly(
     animate: bool = typer.Option(False, "--animate", help="Also write flight.mp4 where ffmpeg is present, else flight.gif.", rich_help_panel="Output"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (`mission.*` for rates, regimes and disturbances).", rich_help_panel="Settings"),
+    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
 ) -> None:
     """Fly the helicopter to the goal through a building it does not know: the whole system.
 
@@ -531,7 +550,7 @@ def fly(
     from rotornav.viz import animate_flight, plot_commands, plot_errors, plot_flight
     from rotornav.world import write_world_map
 
-    settings = _settings(config, world__movingai_cell_m=cell_m)
+    settings = _settings(config, preset, world__movingai_cell_m=cell_m)
     try:
         w = resolve_world(world_spec, world_seed, settings)
     except UserError as error:
@@ -603,6 +622,7 @@ def campaign(
     address: Optional[str] = typer.Option(None, "--address", help="Ray cluster address [start a local Ray].", rich_help_panel="Engine"),
     time_limit: float = typer.Option(600.0, "--time-limit-s", min=0, help="A mission running longer is recorded as failed, s (0: none).", rich_help_panel="Engine"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file the --set values are laid over.", rich_help_panel="Settings"),
+    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
 ) -> None:
     """Run many missions: every world x world seed x seed x setting value.
 
@@ -625,7 +645,7 @@ def campaign(
             spec = Campaign.from_file(campaign_file)
         else:
             spec = Campaign(worlds.split(","), parse_values(world_seeds, "--world-seeds"), parse_values(seeds, "--seeds"),
-                            parse_sets(sets or []), str(config) if config else None, time_limit)
+                            parse_sets(sets or []), str(config) if config else None, time_limit, preset)
         total = len(spec.runs())
     except (CampaignError, ConfigError) as error:
         _fail(str(error))

@@ -76,17 +76,17 @@ class GridSettings(_Settings):
 
     cell_m: float = Field(0.01, ge=0.001, le=1.0, description="side of a grid cell, m (paper: 10 mm)")
     hit_threshold: int = Field(1, ge=1, le=65535, description="hits a cell needs to count as an obstacle in virtual scans and coarse grids")
+    range_noise_m: float = Field(0.0, ge=0, le=1, description="the laser's range noise as the SLAM believes it, one sigma: a constant part, m ...")
+    range_noise_rel: float = Field(0.015, ge=0, le=0.5, description="... plus this fraction of the range (the paper's 1.5 %); the matcher, surfaces and margins use it")
     free_ratio: float = Field(0.15, ge=0, le=100, description="> 0: the matcher reads a cell as free when its hits are at most this times the beams that crossed it; 0: hits alone")
     free_margin_m: float = Field(0.1, ge=0, le=1, description="a beam crosses the cells up to this short of its return, m ...")
-    free_margin_rel: float = Field(0.12, ge=0, le=1, description="... plus this fraction of its range (8 sigma of a 1.5 % range noise: a wall's own noisy band is not worn away)")
+    free_margin_sigmas: float = Field(8.0, ge=0, le=100, description="... plus this many sigmas of the believed range noise: a wall's own noisy band is not worn away")
     free_min_incidence_deg: float = Field(20.0, ge=0, lt=90, description="a beam meeting its surface at less than this angle frees no cell (it runs along the noisy band), deg")
     sided_hits: bool = Field(True, description="each hit counts for the side of its surface it faces, a virtual ray reads the side facing it; false: the paper's")
     join_points: int = Field(0, ge=0, le=64, description="> 0: this many hits interpolated between two consecutive returns of one surface; 0: one hit per return")
     join_max_step_rel: float = Field(0.05, ge=0, le=10, description="two consecutive returns are one surface when their ranges differ by at most this fraction of the nearer ...")
     join_max_step_m: float = Field(0.05, ge=0, le=10, description="... plus this, m")
     surface_block_m: float = Field(0.04, ge=0, le=1, description="> 0: straight-surface evidence in blocks of this side (and 2 to 16 times it) for the heading refinement, m; 0: none")
-    surface_noise_m: float = Field(0.0, ge=0, le=1, description="the range noise taken out of each neighbourhood, one sigma: a constant part, m ...")
-    surface_noise_rel: float = Field(0.015, ge=0, le=0.5, description="... plus this fraction of the range (the simulated laser's 1.5 %; its noise has no constant part)")
     surface_window_m: float = Field(0.3, gt=0, le=5, description="a surface neighbourhood spans about this across the beams (range times bearing), m")
 
 
@@ -102,8 +102,7 @@ class MatcherSettings(_Settings):
     grow: float = Field(2.0, ge=1, le=10, description="step factor after a successful move")
     shrink: float = Field(0.5, gt=0, lt=1, description="step factor after a failed move")
     max_evaluations: int = Field(400, ge=10, le=100000, description="objective evaluations per search pass")
-    sigma_m: float = Field(0.01, gt=0, le=1, description="expected range error, one sigma: a constant part, m ...")
-    sigma_rel: float = Field(0.015, ge=0, le=0.5, description="... plus this fraction of the range; errors are scored in these sigmas")
+    map_sigma_m: float = Field(0.01, gt=0, le=1, description="the map's own range error, one sigma, m, added to grid.range_noise_*: errors are scored in their sigmas")
     gate: float = Field(3.0, gt=0, le=100, description="errors beyond this many sigmas count as this: outliers and occlusions")
     jump_m: float = Field(0.1, gt=0, le=10, description="no interpolation across a virtual-scan jump larger than this, m")
     norm: Literal["l1", "l2"] = Field("l1", description="error norm: l1 (mean absolute) or l2 (mean squared)")
@@ -442,23 +441,36 @@ def merged(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-PRESETS = Path(__file__).parent / "presets"  # named settings files: --config NAME
+PRESETS = Path(__file__).parent / "presets"  # named settings files, chosen with --preset NAME
 
 
-def load_settings(path: str | Path | None = None, preset: dict[str, Any] | None = None) -> Settings:
-    """Settings from a YAML file (or a named preset of rotornav/presets, such as utm30lx)
-    laid over ``preset`` (itself over the defaults); the defaults (or the preset) when
-    ``path`` is None."""
-    base = merged(Settings().model_dump(), preset) if preset else None
-    if path is None:
-        return settings_from_dict(base, "the preset") if base else Settings()
+def preset_names() -> list[str]:
+    """The named presets of rotornav/presets (paper, recorded-log, utm30lx, ...)."""
+    return sorted(p.stem for p in PRESETS.glob("*.yaml"))
+
+
+def preset_summary(name: str) -> str:
+    """A preset's first comment line: what it is for."""
+    first = next((line for line in _preset_path(name).read_text().splitlines() if line.startswith("#")), "#")
+    return first.lstrip("# ").strip()
+
+
+def _preset_path(name: str) -> Path:
+    path = PRESETS / f"{name}.yaml"
+    if not path.is_file():
+        raise ConfigError(f"unknown preset {name!r}; the presets are {', '.join(preset_names())} (rotornav config --presets)")
+    return path
+
+
+def read_settings_file(path: str | Path) -> dict[str, Any]:
+    """The mapping of settings a YAML file holds (unvalidated); errors name the file and line."""
     path = Path(path)
-    if not path.exists() and (PRESETS / f"{path}.yaml").exists():  # a named preset
-        path = PRESETS / f"{path}.yaml"
     try:
         text = path.read_text()
     except OSError as error:
         raise ConfigError(f"cannot read settings file {path}: {error.strerror}") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a text file of YAML settings") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as error:
@@ -469,7 +481,21 @@ def load_settings(path: str | Path | None = None, preset: dict[str, Any] | None 
         data = {}
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping of settings at the top level, got {type(data).__name__}")
-    return settings_from_dict(merged(base, data) if base else data, str(path))
+    return data
+
+
+def read_preset(name: str) -> dict[str, Any]:
+    """A named preset's settings (unvalidated), as laid over the defaults."""
+    return read_settings_file(_preset_path(name))
+
+
+def load_settings(path: str | Path | None = None, preset: str | None = None) -> Settings:
+    """The defaults, with the named ``preset`` over them and the YAML file ``path`` over that."""
+    data: dict[str, Any] = read_preset(preset) if preset else {}
+    if path is not None:
+        data = merged(data, read_settings_file(path))
+    source = " over ".join(str(x) for x in (path, preset and f"the preset {preset}") if x)
+    return settings_from_dict(data, source or None) if data else Settings()
 
 
 def planner_margin_m(settings: Settings) -> float:

@@ -36,15 +36,18 @@ class OccupancyGrid:
         self.settings = settings if settings is not None else GridSettings(**fields)
         self._grid = _core.HitGrid(self.settings.cell_m)
         s = self.settings
+        # The believed range noise: taken out of surface neighbourhoods, kept clear of free space.
+        noise_m, noise_rel = s.range_noise_m, s.range_noise_rel
         if s.free_ratio > 0:
-            self._grid.set_free_space(s.free_ratio, s.free_margin_m, s.free_margin_rel, math.radians(s.free_min_incidence_deg))
+            self._grid.set_free_space(s.free_ratio, s.free_margin_m + s.free_margin_sigmas * noise_m,
+                                      s.free_margin_sigmas * noise_rel, math.radians(s.free_min_incidence_deg))
         if s.sided_hits:
-            self._grid.set_sides(s.surface_noise_m, s.surface_noise_rel, s.surface_window_m)
+            self._grid.set_sides(noise_m, noise_rel, s.surface_window_m)
         if s.join_points > 0:
             self._grid.set_join(s.join_points, s.join_max_step_rel, s.join_max_step_m)
         self._surfaces = None
         if s.surface_block_m > 0:
-            self._surfaces = _core.SurfaceMap(s.surface_block_m, s.surface_noise_m, s.surface_noise_rel, s.surface_window_m,
+            self._surfaces = _core.SurfaceMap(s.surface_block_m, noise_m, noise_rel, s.surface_window_m,
                                               s.sided_hits)
 
     @property

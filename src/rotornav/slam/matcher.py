@@ -70,14 +70,15 @@ class MatchResult:
         return self.inliers / self.points if self.points else 0.0
 
 
-def core_settings(s: MatcherSettings, threshold: int, max_range_m: float) -> _core.MatchSettings:
-    """The C++ settings struct from the pydantic model (degrees become radians)."""
+def core_settings(s: MatcherSettings, threshold: int, max_range_m: float, noise: tuple[float, float]) -> _core.MatchSettings:
+    """The C++ settings struct from the pydantic model (degrees become radians); ``noise`` is
+    the believed range noise (m, fraction of the range: the grid's range_noise_m and _rel)."""
     c = _core.MatchSettings()
     c.step_xy_m, c.step_psi_rad = s.step_xy_m, math.radians(s.step_psi_deg)
     c.max_step_xy_m, c.max_step_psi_rad = s.max_step_xy_m, math.radians(s.max_step_psi_deg)
     c.tol_xy_m, c.tol_psi_rad = s.tol_xy_m, math.radians(s.tol_psi_deg)
     c.grow, c.shrink, c.max_evaluations = s.grow, s.shrink, s.max_evaluations
-    c.sigma_m, c.sigma_rel, c.gate = s.sigma_m, s.sigma_rel, s.gate
+    c.sigma_m, c.sigma_rel, c.gate = s.map_sigma_m + noise[0], noise[1], s.gate
     c.jump_m, c.norm, c.min_points = s.jump_m, 1 if s.norm == "l1" else 2, s.min_points
     c.threshold, c.virtual_window_m, c.max_range_m, c.recasts = threshold, s.virtual_window_m, max_range_m, s.recasts
     c.virtual_window_rel, c.virtual_recentre, c.first_stride = s.virtual_window_rel, s.virtual_recentre, s.first_stride
@@ -152,7 +153,8 @@ class ScanMatcher:
         position d away from the guess, the objective being a mean over the scan's points
         that counts as ``prior_points`` independent ones."""
         self.check_grid(grid)
-        c = core_settings(self.settings, grid.hit_threshold, scan.range_max)
+        noise = (grid.settings.range_noise_m, grid.settings.range_noise_rel)
+        c = core_settings(self.settings, grid.hit_threshold, scan.range_max, noise)
         if guess_cov is not None:
             cov = np.asarray(guess_cov, dtype=float)
             if cov.shape != (2, 2) or not np.all(np.isfinite(cov)) or not np.allclose(cov, cov.T) \
@@ -175,7 +177,7 @@ class ScanMatcher:
         if s.surface_heading_steps > 0 and math.isfinite(r.error):
             refined, _ = grid._surfaces.refine_heading(
                 r.x, r.y, r.psi, scan.angle_min, scan.angle_increment, scan.ranges, scan.range_min, scan.range_max,
-                s.sigma_m, s.sigma_rel, s.surface_sigma_m, s.gate, s.surface_heading_steps, s.surface_radius_m,
+                c.sigma_m, c.sigma_rel, s.surface_sigma_m, s.gate, s.surface_heading_steps, s.surface_radius_m,
                 s.surface_radius_sigmas, s.surface_max_ratio, s.surface_min_hits, s.min_points)
             psi = r.psi + s.surface_heading_weight * (refined - r.psi)  # a share of the way: both err
         return MatchResult(Pose2(r.x, r.y, psi), r.error, r.inlier_rms_m, r.inlier_error, r.points, r.inliers,
