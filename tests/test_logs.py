@@ -126,3 +126,34 @@ def test_flaser_angle_spacing():
     assert flaser_angles(181) == (-math.pi / 2, math.pi / 180)
     amin, inc = flaser_angles(180)
     assert amin == -math.pi / 2 and amin + 179 * inc == pytest.approx(math.pi / 2 - math.pi / 180)
+
+
+def test_write_carmen_round_trip(tmp_path):
+    """write_carmen then read_carmen gives the scans back: 270 deg of 1081 beams (no FLASER
+    layout holds it), ranges to the 0.1 mm printed, no-return beams as no returns again, the
+    reference poses and the stamps."""
+    from rotornav.geometry import Pose2
+    from rotornav.io.carmen import read_carmen, write_carmen
+    from rotornav.io.laser_log import LogRecord
+    from rotornav.sensors.laser import LaserRangeFinder
+    from rotornav.world import generate
+
+    world = generate("office", 0)
+    laser = LaserRangeFinder()
+    rng = np.random.default_rng(0)
+    poses = [Pose2(world.start.x + 0.1 * k, world.start.y, world.start.psi + 0.01 * k) for k in range(5)]
+    records = [LogRecord(laser.scan(world, p, rng, stamp=0.025 * k), p) for k, p in enumerate(poses)]
+    blank = records[2].scan.ranges.copy()
+    blank[100:110] = np.nan  # no return
+    s = records[2].scan
+    records[2] = LogRecord(type(s)(blank, s.angle_min, s.angle_increment, s.range_min, s.range_max, s.stamp), poses[2])
+    path = write_carmen(tmp_path / "sim.log", records)
+    log = read_carmen(path, range_max_m=30.0)  # five scans are too few to find the no-return marker
+    assert len(log) == 5 and log.has_reference and log.stamps_usable
+    for a, b in zip(records, log):
+        assert b.scan.angle_min == pytest.approx(a.scan.angle_min, abs=1e-9)
+        assert b.scan.angle_increment == pytest.approx(a.scan.angle_increment, abs=1e-9)
+        assert np.array_equal(a.scan.valid, b.scan.valid)
+        assert np.allclose(a.scan.ranges[a.scan.valid], b.scan.ranges[b.scan.valid], atol=5.1e-5)
+        assert abs(b.reference.x - a.reference.x) < 1e-6 and abs(b.reference.psi - a.reference.psi) < 1e-7
+        assert b.scan.stamp == pytest.approx(a.scan.stamp, abs=1e-6)

@@ -1,4 +1,5 @@
-"""CARMEN laser logs (.log, .clf, gzipped or not): FLASER and ROBOTLASER1 messages.
+"""CARMEN laser logs (.log, .clf, gzipped or not): FLASER and ROBOTLASER1 messages, read;
+ROBOTLASER1, written.
 
 FLASER beams span 180 deg from -90 deg (right) to +90 deg (left). For 181 or 361 beams
 the first and last beam lie on those limits (spacing pi / (n - 1)). The classic 180-beam
@@ -19,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rotornav.files import write_text_atomic
 from rotornav.geometry import Pose2
 from rotornav.io.laser_log import LaserLog, LogFileError, LogRecord, stamps_usable
 from rotornav.sensors.laser import LaserScan
@@ -109,3 +111,22 @@ def _robotlaser(tokens: list[str], where: str, number: int):
     stamp = _floats([tokens[-1]], where, "ROBOTLASER1 logger timestamp")[0]
     resolution = _floats([tokens[4]], where, "ROBOTLASER1 angular resolution")[0]
     return ranges, start, resolution, stamp, Pose2(lx, ly, lt), number
+
+
+def write_carmen(path: str | Path, records: list[LogRecord], no_return_m: float | None = None) -> Path:
+    """Writes scans as a CARMEN log of ROBOTLASER1 lines (any field of view), each with its
+    reference pose as the laser's and the robot's pose (the origin where it has none) and its
+    stamp. A beam with no return is written as ``no_return_m`` (default: just past the
+    scan's range_max), which read_carmen finds again as the no-return marker."""
+    lines = ["# written by rotornav: ROBOTLASER1 type start fov res max_range accuracy remission_mode n ranges "
+             "0 laser_pose robot_pose tv rv fwd side turn ts host logger_ts"]
+    for record in records:
+        scan, ref = record.scan, record.reference or Pose2()
+        marker = no_return_m if no_return_m is not None else scan.range_max + 0.01
+        ranges = np.where(scan.valid, scan.ranges, marker)
+        n = len(ranges)
+        pose = f"{ref.x:.6f} {ref.y:.6f} {ref.psi:.7f}"
+        lines.append(f"ROBOTLASER1 0 {scan.angle_min:.9f} {(n - 1) * scan.angle_increment:.9f} {scan.angle_increment:.9f} "
+                     f"{scan.range_max:g} 0.01 0 {n} " + " ".join(f"{r:.4f}" for r in ranges)
+                     + f" 0 {pose} {pose} 0 0 0 0 0 {scan.stamp:.6f} rotornav {scan.stamp:.6f}")
+    return write_text_atomic(Path(path), "\n".join(lines) + "\n")
