@@ -17,7 +17,7 @@ from rotornav.vehicle import (
     trim,
     velocity,
 )
-from rotornav.vehicle.model import outputs
+from rotornav.vehicle.model import core_params, outputs
 
 RHO, G = 1.225, 9.80665
 
@@ -52,7 +52,7 @@ def test_rotor_thrust_matches_closed_forms():
 def _core_thrust(k, tip, theta, w_n, edge2, area):
     """Thrust and induced velocity of the model's main rotor set up for k, tip speed and area,
     flying with velocity w_n along the shaft (down) and sqrt(edge2) forward, no flapping."""
-    p = _core.HeliParams()
+    p = core_params(VehicleSettings())  # the C++ struct holds zeros: the model's settings first
     p.air_density = RHO
     p.radius_m = math.sqrt(area / math.pi)
     p.omega_rad_s = tip / p.radius_m
