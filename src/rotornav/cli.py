@@ -55,8 +55,11 @@ def _settings(config: Optional[Path], preset: Optional[str] = None, **overrides)
             return settings
         data = settings.model_dump()
         for key, value in given.items():
-            section, name = key.split("__")
-            data[section][name] = value
+            *sections, name = key.split("__")
+            node = data
+            for section in sections:
+                node = node[section]
+            node[name] = value
         return settings_from_dict(data, "the command line")
     except ConfigError as error:
         _fail(str(error))
@@ -179,13 +182,17 @@ def slam(
     motion: str = typer.Option("velocity", "--motion", help="Guess of each scan: velocity (the default: moved on by the last motion, turn included), translation (moved on by the last displacement) or previous (the last matched pose).", rich_help_panel="Input"),
     map_resolution_m: Optional[float] = typer.Option(None, "--map-resolution", help="Pixel size of map.pgm, m [default: the grid cell].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings laid over --preset (see `rotornav config`).", rich_help_panel="Settings"),
-    preset: Optional[str] = typer.Option("recorded-log", "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
+    submaps: Optional[int] = typer.Option(None, "--submaps", min=0, help="Global SLAM: scans in each submap, with loop closures and a pose graph; 0: one map, as the paper's [settings: slam.graph.submap_scans].", rich_help_panel="Settings"),
+    preset: str = typer.Option("auto", "--preset", help="auto (chosen from the log: recorded-log for sparse, key-framed logs, else the defaults), defaults, or a name: " + PRESET_HELP.split(": ", 1)[1], rich_help_panel="Settings"),
 ) -> None:
     """Run the laser-only SLAM on a recorded log and write the trajectory, the map and figures.
 
     No odometry is used: each scan's guess comes from the last matched estimates (--motion);
     the first scan seeds the map at the log's first reference pose. A scan that does not
     match starts a new map at its guess (slam.restart_after); map.* merges every map begun.
+    With --submaps N (slam.graph.submap_scans), global SLAM: submaps of N scans, loop closures
+    and a pose graph (GTSAM iSAM2) keep one map, drawn at the optimised poses; map.pgm then
+    marks the free space too, and graph.g2o holds the graph.
     Where the log carries reference poses (CARMEN's corrected logs do), also writes
     reference.tum and evaluation.json (ATE after a rigid alignment, RPE between scans).
     """
@@ -202,19 +209,23 @@ def slam(
     from rotornav.io.map_server import write_grid_map
     from rotornav.io.runs import make_run_dir
     from rotornav.io.tum import write_tum
-    from rotornav.replay import replay
+    from rotornav.replay import preset_for, replay
     from rotornav.viz import plot_map
 
-    try:
-        settings = load_settings(config, preset)
-    except ConfigError as error:
-        _fail(str(error))
     if motion not in ("previous", "translation", "velocity"):
         _fail(f"--motion {motion!r}: use previous, translation or velocity")
     try:
         log = open_log(log_path, topic, range_max_m)
     except LogFileError as error:
         _fail(str(error))
+    why = "named" if preset not in ("auto", "defaults") else "the defaults, named"
+    if preset == "auto":
+        chosen, why = preset_for(log)
+        preset = chosen or "defaults"
+    if submaps == 1:
+        _fail("--submaps 1: a submap holds at least 2 scans (0: one map)")
+    settings = _settings(config, None if preset == "defaults" else preset, slam__graph__submap_scans=submaps)
+    typer.echo(f"preset    {preset} ({why})")
     folder = make_run_dir(out, f"slam_{log_path.name.split('.')[0]}")
     columns = (TextColumn("slam"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[status]}"), TimeRemainingColumn())
     with Progress(*columns, transient=True, disable=None) as bar:
@@ -229,9 +240,14 @@ def slam(
     stamps = [e.stamp for e in result.estimates]
     estimated = [e.pose for e in result.estimates]
     write_tum(folder / "trajectory.tum", stamps, estimated)
-    whole_map = result.slam.whole_map()  # with restarts, every map SLAM began, merged
-    write_grid_map(folder / "map.yaml", whole_map, map_resolution_m)
-    summary = {"log": str(log_path), "motion": motion, "skipped_messages": dict(log.skipped), **result.summary()}
+    whole_map = result.slam.whole_map()  # global SLAM: every scan at its optimised pose; else every map begun, merged
+    free_of = getattr(result.slam, "free_space", None)  # global SLAM keeps the scans: free space too
+    write_grid_map(folder / "map.yaml", whole_map, map_resolution_m, free_of=free_of)
+    written = ["trajectory.tum", "map.yaml", "map.pgm", "map.png", "summary.json"]
+    if hasattr(result.slam, "graph"):
+        result.slam.graph.write_g2o(folder / "graph.g2o")
+        written.append("graph.g2o")
+    summary = {"log": str(log_path), "preset": preset, "motion": motion, "skipped_messages": dict(log.skipped), **result.summary()}
     trajectories = {"estimate": estimated}
     if result.references is not None:
         write_tum(folder / "reference.tum", stamps, result.references)
@@ -245,18 +261,22 @@ def slam(
         }
     write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
-    restarts = f", {summary['restarts']} new maps" if summary["restarts"] else ""
+    restarts = f", {summary['restarts']} new maps" if summary["restarts"] and "closures" not in summary else ""
     plot_map(whole_map, folder / "map.png", trajectories, f"{log_path.name}: {summary['matched']}/{summary['scans']} scans matched{restarts}")
     t = summary["time_per_scan_ms"]
     typer.echo(f"scans     {summary['scans']}: matched {summary['matched']} ({100 * summary['matched_fraction']:.1f} %), "
-               f"rejected {summary['rejected']}" + (f" ({summary['restarts']} of them started a new map)" if summary["restarts"] else ""))
+               f"rejected {summary['rejected']}" + (f" ({summary['restarts']} of them started a new {'submap' if 'closures' in summary else 'map'})" if summary["restarts"] else ""))
     typer.echo(f"time      {t['median']:.2f} ms per scan (median), {t['p95']:.2f} ms (95th percentile)")
+    if "closures" in summary:
+        c = summary["closures"]
+        typer.echo(f"graph     {summary['submaps']} submaps, one map; closures tried {c['tried']}, accepted {c['accepted']}, "
+                   f"rejected {c['rejected']} (fit {c['rejected_fit']}, gate {c['rejected_gate']}, unconfirmed {c['unconfirmed']})")
     if "evaluation" in summary:
         ev = summary["evaluation"]
         typer.echo(f"RPE       {100 * ev['rpe_translation_median_m']:.2f} cm, {ev['rpe_rotation_median_deg']:.3f} deg (median, consecutive scans)")
         typer.echo(f"ATE       {ev['ate_rms_m']:.3f} m RMS after a rigid alignment")
-    typer.echo(f"wrote     {folder}/ (trajectory.tum, map.yaml, map.pgm, map.png, summary.json"
-               + (", reference.tum, evaluation.json" if result.references is not None else "") + ", config.yaml)")
+    written += ["reference.tum", "evaluation.json"] if result.references is not None else []
+    typer.echo(f"wrote     {folder}/ ({', '.join([*written, 'config.yaml'])})")
 
 
 def _endpoints(w, start: Optional[str], goal: Optional[str], radius: float, with_heading: bool):

@@ -143,6 +143,40 @@ class MatcherSettings(_Settings):
     surface_sigma_m: float = Field(0.005, gt=0, le=1, description="the surface's own error, added in quadrature to the noise along its normal, m")
 
 
+class GraphSettings(_Settings):
+    """Global SLAM: submaps, loop closures and the pose graph (GTSAM iSAM2)."""
+
+    submap_scans: int = Field(0, ge=0, le=100000, description="> 0: scans mapped into each submap (the next begins at half of them); 0: one map, no graph")
+    scan_sigma_m: float = Field(0.002, gt=0, le=10, description="a match's relation to the node before it, one sigma along each axis, m ...")
+    scan_sigma_per_m: float = Field(0.024, ge=0, le=10, description="... plus this per m between the two (the shared logs' RPE: 2.4 cm a 1 m step) ...")
+    scan_sigma_deg: float = Field(0.02, gt=0, le=90, description="... and in heading, deg ...")
+    scan_sigma_deg_per_m: float = Field(0.35, ge=0, le=90, description="... plus this per m between the two, deg (the shared logs: 0.37 deg a 1 m step)")
+    motion_sigma_m: float = Field(0.5, gt=0, le=100, description="after unmatched scans, the motion guess's relation, one sigma, m ...")
+    motion_sigma_deg: float = Field(10.0, gt=0, le=180, description="... and in heading, deg")
+    closure_every: int = Field(5, ge=0, le=100000, description="a loop closure is tried every this many scans; 0: never")
+    closure_radius_m: float = Field(5.0, ge=0, le=1000, description="finished submaps whose middle lies within this of the scan are searched, m ...")
+    closure_radius_per_m: float = Field(0.05, ge=0, le=10, description="... plus this per m travelled since the last closure")
+    closure_window_m: float = Field(1.5, gt=0, le=50, description="half-width of a closure's branch-and-bound search in x and y, m ...")
+    closure_window_per_m: float = Field(0.02, ge=0, le=10, description="... plus this per m travelled since the last closure ...")
+    closure_window_max_m: float = Field(8.0, gt=0, le=100, description="... up to this, m")
+    closure_window_deg: float = Field(20.0, gt=0, le=180, description="... and in heading, deg")
+    closure_max_error: float = Field(1.0, gt=0, le=100, description="a closure's inliers' mean error at most this (sigmas) ...")
+    closure_min_inlier_fraction: float = Field(0.5, ge=0, le=1, description="... and at least this share of its points within the gate")
+    closure_gate_m: float = Field(0.5, ge=0, le=100, description="a closure moves the scan at most this far from the graph's pose, m ...")
+    closure_gate_per_m: float = Field(0.05, ge=0, le=10, description="... plus this per m travelled since the last closure")
+    closure_pair_nodes: int = Field(20, ge=1, le=100000, description="a closure joins only with another of the last this many nodes that agrees with it ...")
+    closure_agree_m: float = Field(0.2, gt=0, le=100, description="... putting the two nodes within this of where the graph has them to each other, m ...")
+    closure_agree_deg: float = Field(2.0, gt=0, le=180, description="... and within this in heading, deg")
+    closure_sigma_m: float = Field(0.05, gt=0, le=10, description="a closure's relation, one sigma along each axis, m ...")
+    closure_sigma_deg: float = Field(1.0, gt=0, le=90, description="... and in heading, deg")
+    reconnect_scans: int = Field(10, ge=0, le=10000, description="after a restart, this many scans try to join the submap it left; 0: none")
+    reconnect_window_m: float = Field(1.5, gt=0, le=50, description="half-width of their search in x and y, m ...")
+    reconnect_window_deg: float = Field(90.0, gt=0, le=180, description="... and in heading, deg")
+    robust_kernel: Literal["huber", "cauchy", "dcs", "geman-mcclure"] = Field("huber", description="the closures' robust kernel (GTSAM's m-estimators)")
+    robust_k: float = Field(3.0, gt=0, le=100, description="... and its scale, in sigmas of the closure's relation")
+    closure_iterations: int = Field(3, ge=0, le=100, description="more iSAM2 updates after a closure is accepted, for a large correction to settle")
+
+
 class SlamSettings(_Settings):
     """Model-free SLAM: when a match counts, and the matcher's settings."""
 
@@ -157,6 +191,7 @@ class SlamSettings(_Settings):
     restart_after: int = Field(0, ge=0, le=1000, description="recorded logs: after this many unmatched scans in a row a new map is started at the guess; 0: never")
     predict_max_scale: float = Field(1.5, gt=0, le=1000, description="the velocity guess moves on by the last step times the ratio of the times, at most this")
     matcher: MatcherSettings = Field(default_factory=MatcherSettings)
+    graph: GraphSettings = Field(default_factory=GraphSettings)
 
 
 class PlannerSettings(_Settings):

@@ -198,9 +198,14 @@ def write_map(
     return yaml_path
 
 
-def write_grid_map(yaml_path: str | Path, grid, resolution_m: float | None = None, threshold: int | None = None) -> Path:
+def write_grid_map(yaml_path: str | Path, grid, resolution_m: float | None = None, threshold: int | None = None,
+                   free_of=None) -> Path:
     """Writes a SLAM grid's obstacles (OccupancyGrid.coarsen at ``resolution_m``, a whole
-    multiple of its cell; default the cell) as map_server YAML + PGM. Cells with no hits are
-    written unknown: the grid holds hits only, not free space."""
+    multiple of its cell; default the cell) as map_server YAML + PGM. The grid holds hits
+    only: with ``free_of(frame, shape)``, a bool raster of the cells known free (the beams'
+    crossings), those are written free (the trinary map AMCL needs), the rest unknown."""
     coarse = grid.coarsen(resolution_m or grid.cell_m, None, threshold)
-    return write_map(yaml_path, coarse.blocked, coarse.cell_m, (coarse.x0, coarse.y0), known=coarse.blocked)
+    known = coarse.blocked
+    if free_of is not None:
+        known = known | free_of(coarse, coarse.blocked.shape)
+    return write_map(yaml_path, coarse.blocked, coarse.cell_m, (coarse.x0, coarse.y0), known=known)

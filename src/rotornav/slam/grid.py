@@ -189,3 +189,39 @@ class OccupancyGrid:
             raise ValueError(f"min_hits must be at least 1, got {min_hits}")
         blocked = self._grid.coarsen(factor, self._threshold(threshold), i0, j0, nx, ny, int(min_hits), bool(free_space)).astype(bool)
         return CoarseGrid(i0 * factor * self.cell_m, j0 * factor * self.cell_m, factor * self.cell_m, blocked)
+
+
+def crossed_cells(scans, poses, frame: GridFrame, shape: tuple[int, int], chunk: int = 2_000_000) -> np.ndarray:
+    """Cells of the raster ``frame`` x ``shape`` (rows, cols) that a return's beam crossed on
+    its way (the sensor's cell to a cell short of the hit): the free space a map_server map
+    marks white. Beams with no return free nothing: they say not how far the space is empty.
+    Sampled every half cell along each beam; ``scans`` and ``poses`` (the sensor's, global)
+    pair up. Returns a bool array, row 0 at the lowest y."""
+    rows, cols = shape
+    free = np.zeros(rows * cols, dtype=bool)
+    h = 0.5 * frame.cell_m
+    starts, ends, lengths = [], [], []
+    for scan, pose in zip(scans, poses):
+        ok = scan.valid
+        a, r = pose.psi + scan.angles[ok], scan.ranges[ok] - frame.cell_m  # stop a cell short: the hit is not free
+        keep = r > 0
+        a, r = a[keep], r[keep]
+        starts.append(np.broadcast_to([pose.x, pose.y], (len(r), 2)))
+        ends.append(np.stack((np.cos(a), np.sin(a)), axis=1))
+        lengths.append(r)
+    if not lengths:
+        return free.reshape(rows, cols)
+    o, d, r = np.concatenate(starts), np.concatenate(ends), np.concatenate(lengths)
+    steps = np.ceil(r / h).astype(np.int64) + 1
+    done = 0
+    while done < len(r):  # beams in chunks of about ``chunk`` samples: memory stays bounded
+        stop = done + max(1, int(np.searchsorted(np.cumsum(steps[done:]), chunk)))
+        beam = np.repeat(np.arange(done, stop), steps[done:stop])
+        first = np.repeat(np.cumsum(steps[done:stop]) - steps[done:stop], steps[done:stop])
+        t = np.minimum((np.arange(len(beam)) - first) * h, r[beam])
+        x, y = o[beam, 0] + t * d[beam, 0], o[beam, 1] + t * d[beam, 1]
+        col, row = np.floor((x - frame.x0) / frame.cell_m).astype(np.int64), np.floor((y - frame.y0) / frame.cell_m).astype(np.int64)
+        inside = (row >= 0) & (row < rows) & (col >= 0) & (col < cols)
+        free[row[inside] * cols + col[inside]] = True
+        done = stop
+    return free.reshape(rows, cols)

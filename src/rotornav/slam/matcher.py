@@ -117,6 +117,7 @@ class ScanMatcher:
         self._field = _core.LikelihoodField()
         self._field_grid = None  # the grid the field was built from ...
         self._field_hits = 0  # ... and how many hits it held then
+        self._field_whole = False  # the field covers its whole grid, which no longer changes (freeze)
 
     @property
     def coarse(self) -> bool:
@@ -126,6 +127,8 @@ class ScanMatcher:
     def _likelihood_field(self, grid: OccupancyGrid, guess: Pose2):
         """The coarse start's field, rebuilt when the guess left its area or the map grew."""
         s = self.settings
+        if self._field_whole and self._field_grid is grid:
+            return self._field
         cx, cy = self._field.center if not self._field.empty else (math.inf, math.inf)
         stale = (
             self._field_grid is not grid
@@ -138,6 +141,18 @@ class ScanMatcher:
                               bnb_levels(s.coarse_xy_m, s.coarse_res_m))
             self._field_grid, self._field_hits = grid, grid._grid.hits_added
         return self._field
+
+    def freeze(self, grid: OccupancyGrid) -> None:
+        """For a grid that will not change (a finished submap): the coarse start's field is
+        built once over all of it, and every later match against it reuses that field."""
+        b = grid.bounds
+        if b is None or not self.coarse:
+            return
+        s = self.settings
+        reach = 0.5 * max(b[2] - b[0], b[3] - b[1]) + s.coarse_xy_m + s.coarse_res_m
+        self._field.build(grid._grid, 0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3]), reach, s.coarse_res_m, grid.hit_threshold,
+                          bnb_levels(s.coarse_xy_m, s.coarse_res_m))
+        self._field_grid, self._field_hits, self._field_whole = grid, grid._grid.hits_added, True
 
     def check_grid(self, grid: OccupancyGrid) -> None:
         """Raises ValueError when these settings read what ``grid`` does not keep: the heading

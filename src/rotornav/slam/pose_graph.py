@@ -1,0 +1,121 @@
+"""The pose graph of global SLAM: scan poses as nodes, relations between them as factors,
+kept optimised incrementally by GTSAM's iSAM2 (a kept library, not a home-made optimiser)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rotornav.geometry import Pose2
+
+
+@dataclass(frozen=True)
+class Relation:
+    """A measured pose of node ``j`` in node ``i``'s frame, with its one-sigma errors (m, m,
+    rad, in ``i``'s frame); ``kind`` says where it came from (scan, motion, closure)."""
+
+    i: int
+    j: int
+    pose: Pose2
+    sigmas: tuple[float, float, float]
+    kind: str
+    robust: bool = False
+
+
+class PoseGraph:
+    """Nodes 0, 1, 2, ... (Pose2, global frame); the first is held by a tight prior (the known
+    start). Relations join nodes; ``optimise`` hands what was added since the last call to
+    iSAM2, whose estimate ``pose`` and ``poses`` then read. A robust relation (a loop closure)
+    is weighed by a Huber kernel of ``robust_k`` sigmas: beyond it the pull stops growing, so
+    a closure that disagrees with the rest cannot bend the map alone, while a true one after a
+    long drift still pulls it home over a few updates."""
+
+    def __init__(self, robust_k: float = 1.0, kernel: str = "huber") -> None:
+        import gtsam
+
+        kernels = {"huber": gtsam.noiseModel.mEstimator.Huber, "cauchy": gtsam.noiseModel.mEstimator.Cauchy,
+                   "dcs": gtsam.noiseModel.mEstimator.DCS, "geman-mcclure": gtsam.noiseModel.mEstimator.GemanMcClure}
+        if kernel not in kernels:
+            raise ValueError(f"unknown robust kernel {kernel!r}: one of {', '.join(kernels)}")
+        self._kernel = kernels[kernel]
+
+        self._gtsam = gtsam
+        params = gtsam.ISAM2Params()
+        params.setRelinearizeThreshold(0.01)
+        params.relinearizeSkip = 1  # check every update: a closure after a long drift needs its relinearisations at once
+        self._isam = gtsam.ISAM2(params)
+        self._graph = gtsam.NonlinearFactorGraph()  # what iSAM2 has not seen yet
+        self._values = gtsam.Values()
+        self._estimate = gtsam.Values()
+        self.robust_k = robust_k
+        self.relations: list[Relation] = []
+        self.guesses: list[Pose2] = []
+
+    def __len__(self) -> int:
+        return len(self.guesses)
+
+    def add_node(self, guess: Pose2) -> int:
+        """A new node at ``guess`` (global frame); the first is the graph's anchor. Returns its index."""
+        gtsam, k = self._gtsam, len(self.guesses)
+        self._values.insert(k, gtsam.Pose2(guess.x, guess.y, guess.psi))
+        if k == 0:
+            tight = gtsam.noiseModel.Diagonal.Sigmas(np.array([1e-4, 1e-4, 1e-5]))
+            self._graph.add(gtsam.PriorFactorPose2(0, gtsam.Pose2(guess.x, guess.y, guess.psi), tight))
+        self.guesses.append(guess)
+        return k
+
+    def add_relation(self, relation: Relation) -> None:
+        """Joins two nodes that exist by a measured relation."""
+        gtsam = self._gtsam
+        if not (0 <= relation.i < len(self) and 0 <= relation.j < len(self)) or relation.i == relation.j:
+            raise ValueError(f"a relation joins two existing nodes, got {relation.i} -> {relation.j} of {len(self)}")
+        if not all(s > 0 and math.isfinite(s) for s in relation.sigmas):
+            raise ValueError(f"a relation's sigmas must be positive, got {relation.sigmas}")
+        noise = gtsam.noiseModel.Diagonal.Sigmas(np.array(relation.sigmas, dtype=float))
+        if relation.robust:
+            noise = gtsam.noiseModel.Robust.Create(self._kernel.Create(self.robust_k), noise)
+        p = relation.pose
+        self._graph.add(gtsam.BetweenFactorPose2(relation.i, relation.j, gtsam.Pose2(p.x, p.y, p.psi), noise))
+        self.relations.append(relation)
+
+    def optimise(self, extra_iterations: int = 0) -> None:
+        """iSAM2 takes in what was added since the last call (and relinearises where needed);
+        ``extra_iterations`` more updates let a large correction (a loop closed) settle."""
+        self._isam.update(self._graph, self._values)
+        for _ in range(extra_iterations):
+            self._isam.update()
+        self._graph, self._values = self._gtsam.NonlinearFactorGraph(), self._gtsam.Values()
+        self._estimate = self._isam.calculateEstimate()
+
+    def pose(self, k: int) -> Pose2:
+        """Node ``k``'s optimised pose (its guess before the first optimise that saw it)."""
+        if self._estimate.exists(k):
+            p = self._estimate.atPose2(k)
+            return Pose2(p.x(), p.y(), p.theta())
+        return self.guesses[k]
+
+    def poses(self) -> list[Pose2]:
+        return [self.pose(k) for k in range(len(self))]
+
+    def write_g2o(self, path: str | Path) -> Path:
+        """The graph at its estimate as a g2o file: VERTEX_SE2 id x y theta, EDGE_SE2 i j dx dy
+        dtheta and the upper triangle of the information (1/sigma^2), nine significant digits
+        (GTSAM's writer keeps six: a tenth of a millimetre at 100 m). g2o and GTSAM's readG2o
+        read it; a robust relation is written with its plain information, as g2o has no kernel
+        in the file. Written atomically: a reader never sees half a graph."""
+        lines = [f"VERTEX_SE2 {k} {p.x:.9g} {p.y:.9g} {p.psi:.9g}" for k, p in enumerate(self.poses())]
+        for r in self.relations:
+            sx, sy, spsi = (1.0 / s**2 for s in r.sigmas)
+            lines.append(f"EDGE_SE2 {r.i} {r.j} {r.pose.x:.9g} {r.pose.y:.9g} {r.pose.psi:.9g} "
+                         f"{sx:.9g} 0 0 {sy:.9g} 0 {spsi:.9g}")
+        path = Path(path)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text("\n".join(lines) + "\n")
+        tmp.replace(path)
+        return path
+
+
+__all__ = ["PoseGraph", "Relation"]
