@@ -100,7 +100,6 @@ class GlobalSlam:
         self._node_local: list[Pose2] = []  # every node's local pose
         self._node_of: list[int | None] = []  # every estimate's node (None: the scan joined no node)
         self._unmatched = 0
-        self._travelled_m = 0.0  # since the last accepted closure
         self._cut: dict[int, int] = {}  # submaps left by a restart, not yet joined again: tries left
 
     def predict(self, stamp: float | None = None, model: str = "velocity") -> Pose2:
@@ -126,11 +125,13 @@ class GlobalSlam:
         if estimate.map_updated:
             self._insert(scan, estimate.pose, len(self.graph) - 1)
         k, closed = len(self.graph) - 1, 0
+        self.graph.optimise()  # the new node's pose and doubt, for the closures' search
         if self._cut:
             closed += self._reconnect(scan, k)
         if g.closure_every > 0 and len(self.graph) % g.closure_every == 0:
             closed += self._try_closures(scan, k)
-        self.graph.optimise(g.closure_iterations if closed else 0)
+        if closed:
+            self.graph.optimise(g.closure_iterations)
         return estimate
 
     def _add_node(self, scan: LaserScan, estimate: Estimate, first: bool) -> None:
@@ -142,7 +143,6 @@ class GlobalSlam:
             k = len(self.graph) - 1
             last_local = self._node_local[-1]
             step = last_local.between(estimate.pose)
-            self._travelled_m += math.hypot(step.x, step.y)
             self.graph.add_node(self.graph.pose(k).compose(step))
             if estimate.matched:
                 d = math.hypot(step.x, step.y)  # a match's error grows with the way it spans
@@ -186,6 +186,10 @@ class GlobalSlam:
         self._freeze(self.submaps[-1])
         if self.submaps[-1].nodes and self.settings.graph.reconnect_scans > 0:
             self._cut[len(self.submaps) - 1] = self.settings.graph.reconnect_scans
+        tried = self.local.match(scan, guess).result  # rejected for its share, a low-overlap match still beats the guess
+        if tried is not None and math.isfinite(tried.error) and tried.inliers >= self.settings.min_inliers \
+                and tried.inlier_error <= self.settings.max_error:
+            guess = tried.pose
         estimate = self.local.restart(scan, guess)
         self.submaps.append(Submap(self.local.grid))
         self._younger = None  # it was built in the lost frame too: its scans are in the submap finished
@@ -210,21 +214,24 @@ class GlobalSlam:
         return sum(1 for i in self._cut if i > s_index)
 
     def _try_closures(self, scan: LaserScan, k: int) -> int:
-        """Searches node ``k``'s scan in each finished submap near it (the radius grows with the
-        way since the last closure), then joins those that pass the checks. Returns how many joined."""
+        """Searches node ``k``'s scan in each finished submap that may lie near it, as far as
+        the graph doubts the two (iSAM2's marginals of the scan and of the submap's middle,
+        closure_sigmas of them), then joins those that pass the checks. Returns how many joined."""
         g = self.settings.graph
-        here = self.graph.pose(k)
-        radius = g.closure_radius_m + g.closure_radius_per_m * self._travelled_m
-        gate = g.closure_gate_m + g.closure_gate_per_m * self._travelled_m
-        window = min(g.closure_window_max_m, g.closure_window_m + g.closure_window_per_m * self._travelled_m)
-        searched = self._closure_settings.model_copy(update={"coarse_xy_m": window})
+        here, (doubt_k, doubt_psi_k) = self.graph.pose(k), self.graph.doubt(k)
         found = []
         for s_index, sub in enumerate(self.submaps[:-1]):
             if sub.matcher is None or k - sub.nodes[-1] < g.submap_scans or s_index in self._cut:
                 continue  # a submap of the last scans is the scan's own map: the chain holds it already
-            centre = sub.in_graph(self.graph).compose(sub.local[len(sub.local) // 2])
-            if math.hypot(centre.x - here.x, centre.y - here.y) <= radius:
-                found.append(self._search(scan, k, s_index, searched, gate))
+            middle = sub.nodes[len(sub.nodes) // 2]
+            doubt_s, doubt_psi_s = self.graph.doubt(middle)
+            doubt_m, doubt_deg = g.closure_sigmas * (doubt_k + doubt_s), g.closure_sigmas * math.degrees(doubt_psi_k + doubt_psi_s)
+            if not math.isfinite(doubt_m + doubt_deg) or _distance_m(self.graph.pose(middle), here) > g.closure_radius_m + doubt_m:
+                continue
+            searched = self._closure_settings.model_copy(update={
+                "coarse_xy_m": min(g.closure_window_max_m, g.closure_window_m + doubt_m),
+                "coarse_psi_deg": min(180.0, g.closure_window_deg + doubt_deg)})
+            found.append(self._search(scan, k, s_index, searched, g.closure_gate_m + doubt_m))
         return self._decide(found)
 
     def _search(self, scan: LaserScan, k: int, s_index: int, searched: MatcherSettings, gate_m: float) -> ClosureTry:
@@ -261,7 +268,6 @@ class GlobalSlam:
                     self.graph.add_relation(Relation(d.anchor, d.node, d.measured, sigmas, "closure", robust=True))
                     d.verdict = "accepted"
             joined += 1
-            self._travelled_m = 0.0
         return joined
 
     def _agreement(self, found: ClosureTry) -> tuple[ClosureTry | None, bool]:

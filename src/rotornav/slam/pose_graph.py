@@ -97,6 +97,14 @@ class PoseGraph:
             return Pose2(p.x(), p.y(), p.theta())
         return self.guesses[k]
 
+    def doubt(self, k: int) -> tuple[float, float]:
+        """Node ``k``'s one-sigma doubt from iSAM2's marginal covariance: the position's along
+        its worst direction (m) and the heading's (rad). Infinite before it was optimised."""
+        if not self._estimate.exists(k):
+            return math.inf, math.inf
+        cov = self._isam.marginalCovariance(k)
+        return math.sqrt(max(np.linalg.eigvalsh(cov[:2, :2])[-1], 0.0)), math.sqrt(max(cov[2, 2], 0.0))
+
     def poses(self) -> list[Pose2]:
         return [self.pose(k) for k in range(len(self))]
 
