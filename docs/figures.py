@@ -65,6 +65,11 @@ FIGURES = [
              [*ROTORNAV, "world", "{data}/intel-corrected.log.gz", "--out", "{out}"]],
             {"slam_intel": "slam/map.png", "world_intel": "world.png"},
             check=[[*ROTORNAV, "world", "{data}/intel-corrected.log.gz", "--out", "{out}"]], needs_data=True),
+    Figures([[*ROTORNAV, "slam", f"{{data}}/{name}-corrected.log.gz", "--submaps", "30", "--out", f"{{out}}/{name}"]
+             for name in ("intel", "aces", "mit-csail")],
+            {"slam_intel_graph": "intel/map.png", "slam_aces_graph": "aces/map.png", "slam_mit_csail_graph": "mit-csail/map.png"},
+            check=[[*ROTORNAV, "slam", "{data}/mit-csail-corrected.log.gz", "--submaps", "30", "--out", "{out}/mit-csail"]],
+            needs_data=True),
 ]
 
 

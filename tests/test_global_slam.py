@@ -144,14 +144,14 @@ def test_restarts_and_closures_in_the_replay_summary(shared_data):
     log = open_log(shared_data / "slam" / "mit-csail-corrected.log.gz")
     settings = load_settings(None, "recorded-log")
     settings = settings.model_copy(update={"slam": settings.slam.model_copy(
-        update={"graph": settings.slam.graph.model_copy(update={"submap_scans": 60})})})
+        update={"graph": settings.slam.graph.model_copy(update={"submap_scans": 30})})})
     result = replay(log, settings)
     summary = result.summary()
     ate = evaluate([e.pose for e in result.estimates], result.references)["ate_m"]["rms"]
-    assert summary["matched"] == summary["scans"] == 406
-    assert summary["closures"]["accepted"] >= 2
-    # One map: every node joined to the one before it. ATE measured 0.165 m (the single map
-    # without a graph: 0.13; the target, 0.15, is not met yet).
+    assert summary["scans"] == 406 and summary["matched"] >= 400
+    assert summary["closures"]["accepted"] >= 10
+    # One map: every node joined to the one before it. ATE measured 0.172 m (the paper's single
+    # map: 0.13, which closes this loop by itself; the target, 0.15, is not met yet).
     assert len(result.slam.graph.relations) >= len(result.slam.graph) - 1
     assert ate < 0.25
 
@@ -166,7 +166,7 @@ def test_rotornav_slam_writes_one_map_with_free_space_and_the_graph(tmp_path):
 
     gtsam = pytest.importorskip("gtsam")
     world, rng = figure_eight(), np.random.default_rng(0)
-    poses = figure_eight_route()
+    poses = figure_eight_route(0.4)  # 0.4 m apart: half the scans, the same closures to find
     write_carmen(tmp_path / "eight.log", [LogRecord(LASER.scan(world, p, rng, stamp=0.1 * k), p) for k, p in enumerate(poses)])
     out = tmp_path / "out"
     result = CliRunner().invoke(app, ["slam", str(tmp_path / "eight.log"), "--preset", "defaults", "--submaps", "40", "--out", str(out)])

@@ -154,7 +154,7 @@ class GraphSettings(_Settings):
     motion_sigma_m: float = Field(0.5, gt=0, le=100, description="after unmatched scans, the motion guess's relation, one sigma, m ...")
     motion_sigma_deg: float = Field(10.0, gt=0, le=180, description="... and in heading, deg")
     closure_every: int = Field(5, ge=0, le=100000, description="a loop closure is tried every this many scans; 0: never")
-    closure_sigmas: float = Field(3.0, gt=0, le=100, description="the graph's one-sigma doubt of scan and submap (iSAM2's marginals) times this widens the next four")
+    closure_sigmas: float = Field(4.0, gt=0, le=100, description="the graph's one-sigma doubt of scan and submap (iSAM2's marginals) times this widens the next four")
     closure_radius_m: float = Field(5.0, ge=0, le=1000, description="finished submaps whose middle lies within this (and the doubt) of the scan are searched, m")
     closure_window_m: float = Field(1.0, gt=0, le=50, description="half-width of a closure's branch-and-bound search in x and y, m, and the doubt ...")
     closure_window_max_m: float = Field(8.0, gt=0, le=100, description="... up to this, m")
@@ -172,7 +172,8 @@ class GraphSettings(_Settings):
     reconnect_window_deg: float = Field(90.0, gt=0, le=180, description="... and in heading, deg")
     robust_kernel: Literal["huber", "cauchy", "dcs", "geman-mcclure"] = Field("huber", description="the closures' robust kernel (GTSAM's m-estimators)")
     robust_k: float = Field(3.0, gt=0, le=100, description="... and its scale, in sigmas of the closure's relation")
-    closure_iterations: int = Field(3, ge=0, le=100, description="more iSAM2 updates after a closure is accepted, for a large correction to settle")
+    closure_iterations: int = Field(30, ge=0, le=1000, description="after a closure, iSAM2 updates at most this many more times ...")
+    closure_settled_m: float = Field(0.001, ge=0, le=10, description="... until no node moves more than this in one, m: a long drift's closure settles over several")
 
 
 class SlamSettings(_Settings):

@@ -131,7 +131,7 @@ class GlobalSlam:
         if g.closure_every > 0 and len(self.graph) % g.closure_every == 0:
             closed += self._try_closures(scan, k)
         if closed:
-            self.graph.optimise(g.closure_iterations)
+            self.graph.optimise(g.closure_iterations, g.closure_settled_m)
         return estimate
 
     def _add_node(self, scan: LaserScan, estimate: Estimate, first: bool) -> None:

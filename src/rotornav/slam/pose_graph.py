@@ -81,14 +81,31 @@ class PoseGraph:
         self._graph.add(gtsam.BetweenFactorPose2(relation.i, relation.j, gtsam.Pose2(p.x, p.y, p.psi), noise))
         self.relations.append(relation)
 
-    def optimise(self, extra_iterations: int = 0) -> None:
+    def optimise(self, extra_iterations: int = 0, settled_m: float = 0.0) -> int:
         """iSAM2 takes in what was added since the last call (and relinearises where needed);
-        ``extra_iterations`` more updates let a large correction (a loop closed) settle."""
+        up to ``extra_iterations`` more updates let a large correction (a loop closed) settle,
+        stopping once no node moved more than ``settled_m`` in one (0: all of them). A robust
+        closure far from the estimate pulls with a capped force, so a long drift takes several.
+        Returns the extra updates made."""
         self._isam.update(self._graph, self._values)
-        for _ in range(extra_iterations):
-            self._isam.update()
         self._graph, self._values = self._gtsam.NonlinearFactorGraph(), self._gtsam.Values()
         self._estimate = self._isam.calculateEstimate()
+        for done in range(1, extra_iterations + 1):
+            before = self._estimate
+            self._isam.update()
+            self._estimate = self._isam.calculateEstimate()
+            if settled_m > 0 and self._largest_move_m(before) <= settled_m:
+                return done
+        return extra_iterations
+
+    def _largest_move_m(self, before) -> float:
+        """How far the node that moved most moved from ``before`` (a gtsam.Values) to the estimate, m."""
+        moved = 0.0
+        for k in range(len(self)):
+            if before.exists(k):
+                a, b = before.atPose2(k), self._estimate.atPose2(k)
+                moved = max(moved, math.hypot(a.x() - b.x(), a.y() - b.y()))
+        return moved
 
     def pose(self, k: int) -> Pose2:
         """Node ``k``'s optimised pose (its guess before the first optimise that saw it)."""
