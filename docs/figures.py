@@ -68,7 +68,7 @@ FIGURES = [
     Figures([[*ROTORNAV, "slam", f"{{data}}/{name}-corrected.log.gz", "--submaps", "30", "--out", f"{{out}}/{name}"]
              for name in ("intel", "aces", "mit-csail")],
             {"slam_intel_graph": "intel/map.png", "slam_aces_graph": "aces/map.png", "slam_mit_csail_graph": "mit-csail/map.png"},
-            check=[[*ROTORNAV, "slam", "{data}/mit-csail-corrected.log.gz", "--submaps", "30", "--out", "{out}/mit-csail"]],
+            check=[[*ROTORNAV, "slam", "{log}", "--submaps", "30", "--out", "{out}/simulated"]],
             needs_data=True),
 ]
 
@@ -99,7 +99,7 @@ def make(job: Figures, check: bool, scratch: Path) -> str:
     out = scratch / "-".join(job.outputs)
     out.mkdir(parents=True)
     log = scratch / "office-lap.log"
-    if "{log}" in str(job.commands) and not log.exists():
+    if "{log}" in str(job.commands + job.check) and not log.exists():
         simulated_log(log)
     for command in (job.check or job.commands) if check else job.commands:
         argv = [a.format(out=out, log=log, data=LOGS) for a in command]

@@ -21,6 +21,7 @@ from rotornav.geometry import Pose2
 from rotornav.planning.astar import NoPathError, astar
 from rotornav.planning.field import PotentialField
 from rotornav.sensors.laser import LaserRangeFinder
+from rotornav.slam.global_slam import GlobalSlam
 from rotornav.slam.grid import OccupancyGrid
 from rotornav.slam.slam import Slam
 from rotornav.world.generators import DEFAULT_RADIUS_M, generate
@@ -102,8 +103,12 @@ def _slam_inputs(world, laser, poses, rng: np.random.Generator):
     return fresh, offsets
 
 
+OPT_IN = {"slam_update_large_ms"}  # a minute to set up: run only when named (--only)
+
+
 def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str], None] | None = None) -> dict:
-    """Runs the benchmarks and returns {"machine", "figures" (name: median ms), "details"}."""
+    """Runs the benchmarks (``only``: these; default: all but OPT_IN) and returns {"machine",
+    "figures" (name: median ms), "details"}."""
     if runs < 1:
         raise ValueError(f"runs must be at least 1, got {runs}")
     world, laser, poses, scans, grid = _scene()
@@ -152,6 +157,10 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
         "grid_integrate_ms": lambda i: grid.integrate(scans[i % n], poses[i % n]),
         # One SLAM update: matching (coarse start, pattern search, re-casts) and the map update.
         "slam_update_ms": lambda i: slam.update(fresh[i % n], poses[i % n].compose(offsets[i % n])),
+        # ... and with global SLAM (submaps of 100 scans, closures, the pose graph) in a 60 m
+        # warehouse after 2000 scans of a there-and-back lap 5 cm apart: the cost must not grow
+        # with the building (built on its first call, the warm-up).
+        "slam_update_large_ms": _large_building_update(laser, rng),
         # A* as the planner runs it (plain by default; planner.jump_points: jump point search)
         # on a 60 x 60 coarse grid (random obstacles, 25 %) between far corners.
         "astar_replan_ms": lambda i: astar(maze60[i % len(maze60)], (0, 0), (59, 59), planner.heuristic, planner.jump_points),
@@ -170,7 +179,7 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
         raise ValueError(f"unknown benchmark(s) {', '.join(unknown)}; choose from {', '.join(cases)}")
     details = {}
     for name, fn in cases.items():
-        if only and name not in only:
+        if (only and name not in only) or (not only and name in OPT_IN):
             continue
         if progress:
             progress(name)
@@ -185,6 +194,32 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
         "figures": figures,
         "details": details,
     }
+
+
+def _large_building_update(laser: LaserRangeFinder, rng: np.random.Generator,
+                           scans_before: int = 2000) -> Callable[[int], object]:
+    """One GlobalSlam.add in warehouse seed 6 (59.6 x 10.1 m) after ``scans_before`` scans
+    along its there-and-back lap (5 cm apart, guesses as slam_update_ms's); built on the first call."""
+    state: dict = {}
+
+    def build() -> None:
+        world = generate("warehouse", 6)
+        poses = lap_poses(world, 0.05)
+        scans = [laser.scan(world, p, rng) for p in poses]
+        _, offsets = _slam_inputs(world, laser, poses, rng)
+        settings = SlamSettings()
+        slam = GlobalSlam(settings.model_copy(update={"graph": settings.graph.model_copy(update={"submap_scans": 100})}))
+        for k in range(scans_before):
+            slam.add(scans[k % len(poses)], poses[k % len(poses)].compose(offsets[k % len(poses)]) if k else poses[0])
+        state.update(slam=slam, scans=scans, poses=poses, offsets=offsets, next=scans_before)
+
+    def call(i: int) -> object:
+        if not state:
+            build()
+        k = state["next"] % len(state["poses"])
+        state["next"] += 1
+        return state["slam"].add(state["scans"][k], state["poses"][k].compose(state["offsets"][k]))
+    return call
 
 
 def compare_slam_update(other: Settings, runs: int = 500, base: Settings | None = None,

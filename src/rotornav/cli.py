@@ -258,6 +258,8 @@ def slam(
             "ate_rms_m": evaluation["ate_m"]["rms"],
             "rpe_translation_median_m": evaluation["rpe"]["translation_m"]["median"],
             "rpe_rotation_median_deg": evaluation["rpe"]["rotation_deg"]["median"],
+            "rpe_translation_p90_m": evaluation["rpe"]["translation_m"]["p90"],
+            "rpe_rotation_p90_deg": evaluation["rpe"]["rotation_deg"]["p90"],
         }
     write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
@@ -266,14 +268,17 @@ def slam(
     t = summary["time_per_scan_ms"]
     typer.echo(f"scans     {summary['scans']}: matched {summary['matched']} ({100 * summary['matched_fraction']:.1f} %), "
                f"rejected {summary['rejected']}" + (f" ({summary['restarts']} of them started a new {'submap' if 'closures' in summary else 'map'})" if summary["restarts"] else ""))
-    typer.echo(f"time      {t['median']:.2f} ms per scan (median), {t['p95']:.2f} ms (95th percentile)")
+    pace = f", {summary['log_duration_s'] / summary['slam_time_s']:.0f} x real time" if summary["log_duration_s"] else ""
+    typer.echo(f"time      {t['median']:.2f} ms per scan (median), {t['p95']:.2f} ms (95th percentile); "
+               f"{summary['slam_time_s']:.1f} s in all{pace}")
     if "closures" in summary:
         c = summary["closures"]
         typer.echo(f"graph     {summary['submaps']} submaps, one map; closures tried {c['tried']}, accepted {c['accepted']}, "
                    f"rejected {c['rejected']} (fit {c['rejected_fit']}, gate {c['rejected_gate']}, unconfirmed {c['unconfirmed']})")
     if "evaluation" in summary:
         ev = summary["evaluation"]
-        typer.echo(f"RPE       {100 * ev['rpe_translation_median_m']:.2f} cm, {ev['rpe_rotation_median_deg']:.3f} deg (median, consecutive scans)")
+        typer.echo(f"RPE       {100 * ev['rpe_translation_median_m']:.2f} cm, {ev['rpe_rotation_median_deg']:.3f} deg (median, consecutive scans); "
+                   f"p90 {100 * ev['rpe_translation_p90_m']:.2f} cm, {ev['rpe_rotation_p90_deg']:.2f} deg")
         typer.echo(f"ATE       {ev['ate_rms_m']:.3f} m RMS after a rigid alignment")
     written += ["reference.tum", "evaluation.json"] if result.references is not None else []
     typer.echo(f"wrote     {folder}/ ({', '.join([*written, 'config.yaml'])})")

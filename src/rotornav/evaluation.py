@@ -15,9 +15,9 @@ from rotornav.world.raster import free_raster
 def _stats(values: np.ndarray) -> dict:
     v = np.asarray(values, dtype=float)
     if v.size == 0:
-        return {"mean": math.nan, "median": math.nan, "rms": math.nan, "max": math.nan, "count": 0}
-    return {"mean": float(v.mean()), "median": float(np.median(v)), "rms": float(np.sqrt(np.mean(v**2))),
-            "max": float(v.max()), "count": int(v.size)}
+        return {"mean": math.nan, "median": math.nan, "p90": math.nan, "rms": math.nan, "max": math.nan, "count": 0}
+    return {"mean": float(v.mean()), "median": float(np.median(v)), "p90": float(np.percentile(v, 90)),
+            "rms": float(np.sqrt(np.mean(v**2))), "max": float(v.max()), "count": int(v.size)}
 
 
 def rigid_alignment(estimate: np.ndarray, reference: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

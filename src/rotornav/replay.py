@@ -27,6 +27,7 @@ class ReplayResult:
     estimates: list[Estimate]
     references: list[Pose2] | None
     times_s: list[float]
+    stamps_usable: bool = True  # the log's times say how long it ran
 
     def summary(self) -> dict:
         times = np.array(self.times_s) * 1e3
@@ -40,6 +41,8 @@ class ReplayResult:
             "map_updates": sum(e.map_updated for e in self.estimates),
             "restarts": len(local.submaps),
             "time_per_scan_ms": {"median": float(np.median(times)), "p95": float(np.percentile(times, 95))},
+            "slam_time_s": float(times.sum() / 1e3),
+            "log_duration_s": self.estimates[-1].stamp - self.estimates[0].stamp if self.stamps_usable else None,
         }
         if isinstance(self.slam, GlobalSlam):
             out["submaps"] = len(self.slam.submaps)
@@ -83,7 +86,7 @@ def replay(log: LaserLog, settings: Settings, progress: Callable[[int, Estimate]
             if progress:
                 progress(k, estimate)
         refs = [r.reference for r in log] if log.has_reference else None
-        return ReplayResult(g, g.estimates(), refs, times)
+        return ReplayResult(g, g.estimates(), refs, times, log.stamps_usable)
     slam = Slam(settings.slam, settings.grid)
     unmatched = 0  # scans in a row
     for k, record in enumerate(log):
@@ -98,4 +101,4 @@ def replay(log: LaserLog, settings: Settings, progress: Callable[[int, Estimate]
         if progress:
             progress(k, estimate)
     refs = [r.reference for r in log] if log.has_reference else None
-    return ReplayResult(slam, slam.estimates, refs, times)
+    return ReplayResult(slam, slam.estimates, refs, times, log.stamps_usable)

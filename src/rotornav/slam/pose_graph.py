@@ -49,7 +49,10 @@ class PoseGraph:
         self._isam = gtsam.ISAM2(params)
         self._graph = gtsam.NonlinearFactorGraph()  # what iSAM2 has not seen yet
         self._values = gtsam.Values()
-        self._estimate = gtsam.Values()
+        self._estimate = gtsam.Values()  # every node's, when _whole; else only those in _cached
+        self._whole = True
+        self._cached: dict[int, Pose2] = {}
+        self._seen = 0  # nodes iSAM2 holds
         self.robust_k = robust_k
         self.relations: list[Relation] = []
         self.guesses: list[Pose2] = []
@@ -86,10 +89,14 @@ class PoseGraph:
         up to ``extra_iterations`` more updates let a large correction (a loop closed) settle,
         stopping once no node moved more than ``settled_m`` in one (0: all of them). A robust
         closure far from the estimate pulls with a capped force, so a long drift takes several.
-        Returns the extra updates made."""
+        Returns the extra updates made. Poses are read back lazily (``pose``): one update
+        costs what iSAM2's does, not a pass over every node."""
         self._isam.update(self._graph, self._values)
         self._graph, self._values = self._gtsam.NonlinearFactorGraph(), self._gtsam.Values()
-        self._estimate = self._isam.calculateEstimate()
+        self._seen, self._whole, self._cached = len(self), False, {}
+        if extra_iterations == 0:
+            return 0
+        self._estimate, self._whole = self._isam.calculateEstimate(), True
         for done in range(1, extra_iterations + 1):
             before = self._estimate
             self._isam.update()
@@ -101,28 +108,35 @@ class PoseGraph:
     def _largest_move_m(self, before) -> float:
         """How far the node that moved most moved from ``before`` (a gtsam.Values) to the estimate, m."""
         moved = 0.0
-        for k in range(len(self)):
-            if before.exists(k):
-                a, b = before.atPose2(k), self._estimate.atPose2(k)
-                moved = max(moved, math.hypot(a.x() - b.x(), a.y() - b.y()))
+        for k in range(self._seen):
+            a, b = before.atPose2(k), self._estimate.atPose2(k)
+            moved = max(moved, math.hypot(a.x() - b.x(), a.y() - b.y()))
         return moved
 
     def pose(self, k: int) -> Pose2:
         """Node ``k``'s optimised pose (its guess before the first optimise that saw it)."""
-        if self._estimate.exists(k):
+        if k >= self._seen:
+            return self.guesses[k]
+        if self._whole:
             p = self._estimate.atPose2(k)
             return Pose2(p.x(), p.y(), p.theta())
-        return self.guesses[k]
+        if k not in self._cached:
+            p = self._isam.calculateEstimatePose2(k)
+            self._cached[k] = Pose2(p.x(), p.y(), p.theta())
+        return self._cached[k]
 
     def doubt(self, k: int) -> tuple[float, float]:
         """Node ``k``'s one-sigma doubt from iSAM2's marginal covariance: the position's along
         its worst direction (m) and the heading's (rad). Infinite before it was optimised."""
-        if not self._estimate.exists(k):
+        if k >= self._seen:
             return math.inf, math.inf
         cov = self._isam.marginalCovariance(k)
         return math.sqrt(max(np.linalg.eigvalsh(cov[:2, :2])[-1], 0.0)), math.sqrt(max(cov[2, 2], 0.0))
 
     def poses(self) -> list[Pose2]:
+        """Every node's optimised pose (one pass over iSAM2's estimate)."""
+        if not self._whole and self._seen:
+            self._estimate, self._whole = self._isam.calculateEstimate(), True
         return [self.pose(k) for k in range(len(self))]
 
     def write_g2o(self, path: str | Path) -> Path:
