@@ -7,7 +7,7 @@ draw (the map's heading is set by the first matches against a map of one scan), 
 ``--seeds N`` flies noise seeds 0..N-1 and adds the distribution over them.
 
     python benchmarks/slam_sim.py [--scans 2000] [--world-seed 0] [--seed 0] [--seeds N]
-                                  [--preflight N [--anchor-rest-scans]] [--map-at-truth]
+                                  [--preflight N [--anchor-rest-scans]] [--map-at-truth] [--submaps N]
                                   [--plot FILE] [--jobs 2] [--json FILE]
 
 ``--map-at-truth`` is a diagnostic: each matched scan enters the map at its true pose, so the
@@ -47,10 +47,12 @@ if __name__ == "__main__":
     ap.add_argument("--anchor-rest-scans", action="store_true", help="the preflight scans join the re-anchoring (slam.anchor_rest_scans)")
     ap.add_argument("--map-at-truth", action="store_true", help="diagnostic: matched scans enter the map at their true poses (no drift possible; no re-anchoring)")
     ap.add_argument("--plot", help="one flight and its map-at-truth twin: draw their errors along the flight to this PNG")
+    ap.add_argument("--submaps", type=int, default=0, help="global SLAM: scans in each submap, with closures and the pose graph (0: the paper's one map)")
     ap.add_argument("--jobs", type=int, default=2, help="processes for --seeds")
     ap.add_argument("--json", help="also write the result to this file")
     args = ap.parse_args()
     settings = SlamSettings(anchor_rest_scans=args.anchor_rest_scans)
+    settings = settings.model_copy(update={"graph": settings.graph.model_copy(update={"submap_scans": args.submaps})})
     if args.plot and (args.seeds > 0 or args.map_at_truth):
         ap.error("--plot flies one flight and its twin: leave out --seeds and --map-at-truth")
     if args.plot:

@@ -304,8 +304,13 @@ def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0, settings:
     poses = (poses * (scans // len(poses) + 1))[:scans]  # laps again when one lap is short
     if map_at_truth:
         settings = (settings or SlamSettings()).model_copy(update={"anchor_scans": 0})
-    laser, rng, slam = LaserRangeFinder(), np.random.default_rng(seed), Slam(settings)
-    slam.update(laser.scan(world, poses[0], rng), poses[0])  # the known start seeds the map ...
+    graph = settings is not None and settings.graph.submap_scans > 0  # global SLAM: submaps, closures, the graph
+    if graph and (map_at_truth or preflight_scans):
+        raise ValueError("slam_flight with global SLAM (slam.graph.submap_scans > 0) takes no preflight and no map at truth")
+    laser, rng = LaserRangeFinder(), np.random.default_rng(seed)
+    slam = GlobalSlam(settings) if graph else Slam(settings)
+    update = slam.add if graph else slam.update
+    update(laser.scan(world, poses[0], rng), poses[0])  # the known start seeds the map ...
     for _ in range(preflight_scans):  # ... with the scans at rest before take-off
         slam.add_seed_scan(laser.scan(world, poses[0], rng))
     if map_at_truth:
@@ -317,16 +322,18 @@ def slam_flight(scans: int = 2000, world_seed: int = 0, seed: int = 0, settings:
         if map_at_truth:
             truth[0] = p
         guess = lap_guess(p, rng)
-        e = slam.update(laser.scan(world, p, rng), guess)
-        errors.append((e.pose.x - p.x, e.pose.y - p.y, math.degrees(math.remainder(e.pose.psi - p.psi, math.tau))))
+        update(laser.scan(world, p, rng), guess)
     wall = time.perf_counter() - t0
+    estimates = slam.estimates() if graph else slam.estimates  # global SLAM: at the optimised poses
+    for e, p in zip(estimates[1:], poses[1:]):
+        errors.append((e.pose.x - p.x, e.pose.y - p.y, math.degrees(math.remainder(e.pose.psi - p.psi, math.tau))))
     errors = np.array(errors)
     pos, head = np.hypot(errors[:, 0], errors[:, 1]), np.abs(errors[:, 2])
     rms = lambda v: float(np.sqrt(np.mean(v**2)))  # noqa: E731
-    times = np.array([e.time_s for e in slam.estimates[1:]]) * 1e3
+    times = np.array([e.time_s for e in estimates[1:]]) * 1e3
     return {
         "world": world.name, "scans": scans, "seed": seed, "preflight_scans": preflight_scans, "map_at_truth": map_at_truth,
-        "matched": int(sum(e.matched for e in slam.estimates)),
+        "matched": int(sum(e.matched for e in estimates)),
         "position_rms_m": rms(pos), "position_max_m": float(pos.max()),
         "heading_rms_deg": rms(head), "heading_max_deg": float(head.max()),
         "first_200_position_rms_m": rms(pos[:200]), "last_200_position_rms_m": rms(pos[-200:]),
