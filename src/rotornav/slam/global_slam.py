@@ -86,7 +86,9 @@ class GlobalSlam:
         g = self.settings.graph
         if g.submap_scans < 2:
             raise ValueError(f"slam.graph.submap_scans must be at least 2 for global SLAM, got {g.submap_scans}")
-        self.local = Slam(self.settings, grid)
+        # No re-anchoring: it moves the map and its poses under the submaps and the graph built on them;
+        # the graph's first node holds the start instead.
+        self.local = Slam(self.settings.model_copy(update={"anchor_scans": 0}), grid)
         self.graph = PoseGraph(g.robust_k, g.robust_kernel)
         self.submaps: list[Submap] = [Submap(self.local.grid)]
         self.closures = Closures()
