@@ -183,3 +183,36 @@ def test_rotornav_slam_writes_one_map_with_free_space_and_the_graph(tmp_path):
     assert sum(counts.values()) == pixels.size
     summary = json.loads((out / "summary.json").read_text())
     assert summary["submaps"] > 10 and summary["closures"]["accepted"] >= 10
+
+
+def test_rotornav_slam_on_an_ill_posed_graph_fails_clearly_and_keeps_the_last_good_trajectory(tmp_path, monkeypatch):
+    """A relation GTSAM cannot linearise (1e300 m, planted at the 21st node) makes the graph
+    ill-posed: the command says so in one line naming the node, exits 2, and the trajectory
+    it writes is the 20 scans optimised before, each as the truth within 5 cm (no drift yet)."""
+    from typer.testing import CliRunner
+
+    from rotornav.cli import app
+    from rotornav.io.carmen import write_carmen
+    from rotornav.io.laser_log import LogRecord
+    from rotornav.io.tum import read_tum
+    from rotornav.slam.pose_graph import Relation
+
+    world, rng = figure_eight(), np.random.default_rng(0)
+    poses = figure_eight_route(0.4)[:40]
+    write_carmen(tmp_path / "eight.log", [LogRecord(LASER.scan(world, p, rng, stamp=0.1 * k), p) for k, p in enumerate(poses)])
+    add_node = GlobalSlam._add_node
+
+    def planted(self, scan, estimate, first):
+        add_node(self, scan, estimate, first)
+        if len(self.graph) == 21:
+            self.graph.add_relation(Relation(19, 20, Pose2(1e300, 0, 0), (0.1, 0.1, 0.1), "scan"))
+
+    monkeypatch.setattr(GlobalSlam, "_add_node", planted)
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["slam", str(tmp_path / "eight.log"), "--preset", "defaults", "--submaps", "10", "--out", str(out)])
+    assert result.exit_code == 2, result.output
+    assert "scan 20: the pose graph is ill-posed near node 19" in result.output and "Traceback" not in result.output
+    stamps, kept = read_tum(out / "trajectory.tum")
+    assert len(kept) == 20
+    assert max(_distance(k, p) for k, p in zip(kept, poses)) < 0.05
+    assert "ill-posed" in json.loads((out / "summary.json").read_text())["failed"]

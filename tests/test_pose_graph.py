@@ -9,7 +9,7 @@ import pytest
 gtsam = pytest.importorskip("gtsam", reason="gtsam (a dependency of rotornav) is not installed")
 
 from rotornav.geometry import Pose2  # noqa: E402
-from rotornav.slam.pose_graph import PoseGraph, Relation  # noqa: E402
+from rotornav.slam.pose_graph import IllPosedGraph, PoseGraph, Relation  # noqa: E402
 
 
 def test_two_measurements_of_one_step_meet_at_their_weighted_mean():
@@ -115,3 +115,22 @@ def test_bad_relations_are_refused():
         graph.add_relation(Relation(0, 1, Pose2(), (0.1, 0.0, 0.1), "scan"))
     with pytest.raises(ValueError, match="unknown robust kernel"):
         PoseGraph(kernel="tukey-ish")
+
+
+def test_an_ill_posed_graph_fails_clearly_and_keeps_its_last_good_estimate():
+    """A relation of 1e300 m cannot be linearised: GTSAM reports an indeterminate system. The
+    graph names the node, keeps the estimate it had (the chain's poses to 1e-9 m: nothing was
+    applied) and takes no more updates."""
+    graph, truth = _square_chain(5, 0.0)
+    graph.optimise()
+    before = graph.poses()
+    k = graph.add_node(Pose2(0, 0, 0))
+    graph.add_relation(Relation(k - 1, k, Pose2(1e300, 0, 0), (0.1, 0.1, 0.1), "scan"))
+    with pytest.raises(IllPosedGraph, match=f"ill-posed near node {k - 1}.*last good estimate of {k} nodes"):
+        graph.optimise()
+    assert graph.good_nodes == k
+    after = graph.poses()
+    assert len(after) == k + 1  # the new node at its guess; the good ones as they were
+    assert max(math.hypot(a.x - b.x, a.y - b.y) for a, b in zip(before, after)) < 1e-9
+    with pytest.raises(IllPosedGraph):
+        graph.optimise()

@@ -237,6 +237,8 @@ def slam(
             bar.update(task, advance=1, status=f"matched {matched[0]}/{k + 1}")
 
         result = replay(log, settings, progress, motion)
+    if not result.estimates:
+        _fail(f"{log_path}: {result.failed or 'no scan was estimated'}")
     stamps = [e.stamp for e in result.estimates]
     estimated = [e.pose for e in result.estimates]
     write_tum(folder / "trajectory.tum", stamps, estimated)
@@ -248,6 +250,8 @@ def slam(
         result.slam.graph.write_g2o(folder / "graph.g2o")
         written.append("graph.g2o")
     summary = {"log": str(log_path), "preset": preset, "motion": motion, "skipped_messages": dict(log.skipped), **result.summary()}
+    if result.failed:
+        summary["failed"] = result.failed
     trajectories = {"estimate": estimated}
     if result.references is not None:
         write_tum(folder / "reference.tum", stamps, result.references)
@@ -282,6 +286,8 @@ def slam(
         typer.echo(f"ATE       {ev['ate_rms_m']:.3f} m RMS after a rigid alignment")
     written += ["reference.tum", "evaluation.json"] if result.references is not None else []
     typer.echo(f"wrote     {folder}/ ({', '.join([*written, 'config.yaml'])})")
+    if result.failed:
+        _fail(f"{log_path}: {result.failed}; the outputs hold the {len(result.estimates)} scans before it")
 
 
 def _endpoints(w, start: Optional[str], goal: Optional[str], radius: float, with_heading: bool):

@@ -15,6 +15,7 @@ from rotornav.config import Settings
 from rotornav.geometry import Pose2
 from rotornav.io.logs import LaserLog
 from rotornav.slam.global_slam import GlobalSlam
+from rotornav.slam.pose_graph import IllPosedGraph
 from rotornav.slam.slam import Estimate, Slam
 
 
@@ -28,6 +29,7 @@ class ReplayResult:
     references: list[Pose2] | None
     times_s: list[float]
     stamps_usable: bool = True  # the log's times say how long it ran
+    failed: str | None = None  # why the run stopped early (an ill-posed graph); the estimates are the last good ones
 
     def summary(self) -> dict:
         times = np.array(self.times_s) * 1e3
@@ -78,15 +80,20 @@ def replay(log: LaserLog, settings: Settings, progress: Callable[[int, Estimate]
     stamps = log.stamps_usable
     times: list[float] = []
     if settings.slam.graph.submap_scans > 0:
-        g = GlobalSlam(settings.slam, settings.grid)
+        g, failed = GlobalSlam(settings.slam, settings.grid), None
         for k, record in enumerate(log):
             t0 = time.perf_counter()
-            estimate = g.add(record.scan, start if k == 0 else g.predict(record.scan.stamp if stamps else None, motion))
+            try:
+                estimate = g.add(record.scan, start if k == 0 else g.predict(record.scan.stamp if stamps else None, motion))
+            except IllPosedGraph as error:
+                failed = f"scan {k}: {error}"
+                break
             times.append(time.perf_counter() - t0)
             if progress:
                 progress(k, estimate)
-        refs = [r.reference for r in log] if log.has_reference else None
-        return ReplayResult(g, g.estimates(), refs, times, log.stamps_usable)
+        estimates = g.estimates()  # after a failure, the last good trajectory: the scans before it
+        refs = [r.reference for r in log.records[: len(estimates)]] if log.has_reference else None
+        return ReplayResult(g, estimates, refs, times[: len(estimates)], log.stamps_usable, failed)
     slam = Slam(settings.slam, settings.grid)
     unmatched = 0  # scans in a row
     for k, record in enumerate(log):

@@ -296,8 +296,9 @@ class GlobalSlam:
         return partner, contradicted
 
     def poses(self) -> list[Pose2]:
-        """Every node's optimised pose, graph frame."""
-        return self.graph.poses()
+        """Every node's optimised pose, graph frame; once the graph is ill-posed
+        (``graph.failed``), those of the last good estimate only."""
+        return self.graph.poses()[: self.graph.good_nodes]
 
     def estimates(self) -> list[Estimate]:
         """The local chain's estimates with the optimised poses of the scans that became nodes."""
@@ -306,6 +307,8 @@ class GlobalSlam:
     def _optimised(self, estimates: list[Estimate]) -> list[Estimate]:
         poses, out, last = self.poses(), [], None
         for e, k in zip(estimates, self._node_of):
+            if k is not None and k >= len(poses):
+                break  # the graph became ill-posed here: the last good trajectory ends before
             if k is not None:
                 last = k
                 out.append(replace(e, pose=poses[k]))
@@ -316,7 +319,8 @@ class GlobalSlam:
 
     def free_space(self, frame: GridFrame, shape: tuple[int, int]) -> np.ndarray:
         """The cells of raster ``frame`` x ``shape`` that a node's beams crossed at its optimised pose."""
-        return crossed_cells(self._scans, self.poses(), frame, shape)
+        poses = self.poses()
+        return crossed_cells(self._scans[: len(poses)], poses, frame, shape)
 
     def whole_map(self) -> OccupancyGrid:
         """The map drawn from every node's scan at its optimised pose."""

@@ -4,12 +4,18 @@ kept optimised incrementally by GTSAM's iSAM2 (a kept library, not a home-made o
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from rotornav.geometry import Pose2
+
+
+class IllPosedGraph(RuntimeError):
+    """GTSAM found the graph's linear system ill-posed (a node no relation pins, or a relation
+    too large to linearise): the message names the node; the graph keeps its last good estimate."""
 
 
 @dataclass(frozen=True)
@@ -54,6 +60,7 @@ class PoseGraph:
         self._cached: dict[int, Pose2] = {}
         self._seen = 0  # nodes iSAM2 holds
         self.robust_k = robust_k
+        self.failed: str | None = None  # why the graph is ill-posed, once it was: it takes no more updates
         self.relations: list[Relation] = []
         self.guesses: list[Pose2] = []
 
@@ -77,10 +84,10 @@ class PoseGraph:
             raise ValueError(f"a relation joins two existing nodes, got {relation.i} -> {relation.j} of {len(self)}")
         if not all(s > 0 and math.isfinite(s) for s in relation.sigmas):
             raise ValueError(f"a relation's sigmas must be positive, got {relation.sigmas}")
+        p = relation.pose  # finite: Pose2 refuses NaN and inf
         noise = gtsam.noiseModel.Diagonal.Sigmas(np.array(relation.sigmas, dtype=float))
         if relation.robust:
             noise = gtsam.noiseModel.Robust.Create(self._kernel.Create(self.robust_k), noise)
-        p = relation.pose
         self._graph.add(gtsam.BetweenFactorPose2(relation.i, relation.j, gtsam.Pose2(p.x, p.y, p.psi), noise))
         self.relations.append(relation)
 
@@ -90,8 +97,14 @@ class PoseGraph:
         stopping once no node moved more than ``settled_m`` in one (0: all of them). A robust
         closure far from the estimate pulls with a capped force, so a long drift takes several.
         Returns the extra updates made. Poses are read back lazily (``pose``): one update
-        costs what iSAM2's does, not a pass over every node."""
-        self._isam.update(self._graph, self._values)
+        costs what iSAM2's does, not a pass over every node.
+
+        Raises IllPosedGraph when GTSAM finds the linear system ill-posed; the estimate then
+        stays the last good one (the nodes optimised before this call; ``good_nodes``) and the
+        graph takes no more updates."""
+        if self.failed is not None:
+            raise IllPosedGraph(self.failed)
+        self._update(self._graph, self._values)
         self._graph, self._values = self._gtsam.NonlinearFactorGraph(), self._gtsam.Values()
         self._seen, self._whole, self._cached = len(self), False, {}
         if extra_iterations == 0:
@@ -99,11 +112,42 @@ class PoseGraph:
         self._estimate, self._whole = self._isam.calculateEstimate(), True
         for done in range(1, extra_iterations + 1):
             before = self._estimate
-            self._isam.update()
+            self._update()
             self._estimate = self._isam.calculateEstimate()
             if settled_m > 0 and self._largest_move_m(before) <= settled_m:
                 return done
         return extra_iterations
+
+    def _update(self, *new) -> None:
+        """One iSAM2 update; an ill-posed system becomes IllPosedGraph, the last good estimate kept."""
+        good = self._estimate if self._whole else None
+        try:
+            self._isam.update(*new)
+        except (RuntimeError, IndexError) as error:  # GTSAM's IndeterminantLinearSystemException arrives as RuntimeError
+            near = re.search(r"near variable\s+(\d+)", str(error))
+            where = f"near node {near.group(1)}" if near else "(GTSAM: " + " ".join(str(error).split())[:160] + ")"
+            self.failed = (f"the pose graph is ill-posed {where}: a node no relation pins, or a relation too large to "
+                           f"linearise; the last good estimate of {self._seen} nodes is kept")
+            self._estimate = good if good is not None else self._good_estimate()
+            self._whole, self._cached = True, {}
+            raise IllPosedGraph(self.failed) from error
+
+    def _good_estimate(self):
+        """The nodes optimised before the failed update, as iSAM2 last solved them (else their guesses)."""
+        values = self._gtsam.Values()
+        for k in range(self._seen):
+            try:
+                p = self._isam.calculateEstimatePose2(k)
+            except (RuntimeError, IndexError):
+                g = self.guesses[k]
+                p = self._gtsam.Pose2(g.x, g.y, g.psi)
+            values.insert(k, p)
+        return values
+
+    @property
+    def good_nodes(self) -> int:
+        """Nodes whose optimised pose is known: all of them unless the graph became ill-posed."""
+        return self._seen
 
     def _largest_move_m(self, before) -> float:
         """How far the node that moved most moved from ``before`` (a gtsam.Values) to the estimate, m."""
@@ -128,13 +172,14 @@ class PoseGraph:
     def doubt(self, k: int) -> tuple[float, float]:
         """Node ``k``'s one-sigma doubt from iSAM2's marginal covariance: the position's along
         its worst direction (m) and the heading's (rad). Infinite before it was optimised."""
-        if k >= self._seen:
+        if k >= self._seen or self.failed is not None:
             return math.inf, math.inf
         cov = self._isam.marginalCovariance(k)
         return math.sqrt(max(np.linalg.eigvalsh(cov[:2, :2])[-1], 0.0)), math.sqrt(max(cov[2, 2], 0.0))
 
     def poses(self) -> list[Pose2]:
-        """Every node's optimised pose (one pass over iSAM2's estimate)."""
+        """Every node's optimised pose (one pass over iSAM2's estimate); after an ill-posed
+        update, the last good estimate and the guesses of the nodes it did not take."""
         if not self._whole and self._seen:
             self._estimate, self._whole = self._isam.calculateEstimate(), True
         return [self.pose(k) for k in range(len(self))]
@@ -157,4 +202,4 @@ class PoseGraph:
         return path
 
 
-__all__ = ["PoseGraph", "Relation"]
+__all__ = ["IllPosedGraph", "PoseGraph", "Relation"]
