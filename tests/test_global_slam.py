@@ -135,6 +135,51 @@ def test_the_matched_map_stays_a_submap_however_long_the_flight(lost_and_found):
     assert all(sub.matcher is not None and sub.matcher._field_whole for sub in slam.submaps[:-1] if sub.nodes)
 
 
+def _wall_share(grid, world: World, to_world: Pose2, within_m: float) -> float:
+    """Share of the grid's hit cells (threshold met) whose centres, moved by ``to_world``, lie
+    within ``within_m`` of a true wall segment."""
+    counts, x0, y0 = grid.counts()
+    rows, cols = np.nonzero(counts >= grid.hit_threshold)
+    local = np.column_stack((x0 + (cols + 0.5) * grid.cell_m, y0 + (rows + 0.5) * grid.cell_m))
+    c, s = math.cos(to_world.psi), math.sin(to_world.psi)
+    pts = local @ np.array([[c, s], [-s, c]]) + (to_world.x, to_world.y)
+    a, b = world.segments[:, :2], world.segments[:, 2:]
+    ab = b - a
+    t = np.clip(((pts[:, None, :] - a) * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-12), 0, 1)
+    d = np.linalg.norm(pts[:, None, :] - (a + t[..., None] * ab), axis=-1).min(axis=1)
+    return float(np.mean(d <= within_m))
+
+
+def _fit_to_truth(slam: GlobalSlam, poses: list[Pose2]) -> Pose2:
+    """The rigid move that best puts the nodes at ``poses`` on their true poses (least squares)."""
+    from rotornav.evaluation import rigid_alignment
+
+    truth = figure_eight_route()
+    ref = np.array([(truth[i].x, truth[i].y) for i, n in enumerate(slam._node_of) if n is not None])
+    r, t = rigid_alignment(np.array([(p.x, p.y) for p in poses]), ref)
+    return Pose2(float(t[0]), float(t[1]), math.atan2(r[1, 0], r[0, 0]))
+
+
+def test_the_planning_map_is_the_closed_map_in_the_frame_the_vehicle_flies_by(lost_and_found):
+    """``grid`` is what a mission plans on: the whole map drawn at the optimised poses, moved
+    so that the last node sits at its local pose. Laid on the truth by its nodes' best rigid
+    fit, its walls lie on the true walls; the map drawn at the local poses (the chain without
+    its graph) does not, however it is laid: the blackout's lost guess shifted half of it."""
+    (slam, _), _ = lost_and_found
+    last, grid = len(slam.graph) - 1, slam.grid
+    assert slam.map_moves > 0 and slam._map_nodes == len(slam.graph)  # closures moved it; every node is drawn
+    to_local = slam._node_local[last].compose(slam.poses()[last].inverse())
+    closed = _wall_share(grid, world := figure_eight(), _fit_to_truth(slam, [to_local.compose(p) for p in slam.poses()]), 0.2)
+    chained = GlobalSlam(slam.settings).local.grid
+    for scan, pose in zip(slam._scans, slam._node_local):
+        chained.integrate(scan, pose)
+    apart = _wall_share(chained, world, _fit_to_truth(slam, slam._node_local), 0.2)
+    # Measured: 0.985 of the closed map's wall cells within 20 cm of a true wall (as the graph's
+    # own whole map), 0.52 of the chain's; the cell is 2 cm, the laser's noise 1.5 % of 1 to 12 m.
+    assert closed > 0.97
+    assert apart < 0.7
+
+
 def test_restarts_and_closures_in_the_replay_summary(shared_data):
     from rotornav.config import load_settings
     from rotornav.evaluation import evaluate

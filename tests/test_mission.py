@@ -184,3 +184,32 @@ def test_bad_rates_are_refused():
     settings.mission.slam_rate_hz = 3.0
     with pytest.raises(ValueError, match="slam_rate_hz"):
         fly_mission(two_rooms(), Pose2(1.0, 1.0, 0.0), (7.0, 3.0), settings)
+
+
+class PlansOnMovedMaps:
+    """The default planner, recording how often the SLAM's map had been moved by a closure
+    each time it was asked."""
+
+    def __init__(self, inner, slam) -> None:
+        self.inner, self.slam, self.moves_seen = inner, slam, []
+
+    def step(self, grid, pose, goal, speed_mps):
+        self.moves_seen.append(self.slam.map_moves)
+        return self.inner.step(grid, pose, goal, speed_mps)
+
+
+def test_global_slam_flies_a_mission_and_replans_on_each_moved_map():
+    """Global SLAM onboard (submaps of 60 scans, 6 s at its 10 Hz): in maze 1 the way back past
+    rooms seen earlier closes loops; after each closure moved the map, the planner is asked
+    on it before the next scan. Against the truth: reached, SLAM RMS within 3 cm (measured
+    1.23; the single map 1.48)."""
+    world, settings = generate("maze", 1), Settings()
+    settings.slam.graph.submap_scans = 60
+    parts = default_parts(world, world.start, settings, np.random.default_rng(0))
+    parts.planner = planner = PlansOnMovedMaps(parts.planner, parts.slam)
+    s = Mission(parts, world, world.start, world.goal, settings).run().summary()
+    assert s["outcome"] == "reached", s["reason"]
+    assert s["slam_position_rms_m"] <= 0.03 and s["min_wall_clearance_m"] > 0.0
+    moves = s["slam_graph"]["map_moves"]
+    assert moves >= 1 and s["slam_graph"]["closures"]["accepted"] >= 2  # a closure joins with the one agreeing
+    assert set(range(moves + 1)) <= set(planner.moves_seen)

@@ -276,9 +276,7 @@ def slam(
     typer.echo(f"time      {t['median']:.2f} ms per scan (median), {t['p95']:.2f} ms (95th percentile); "
                f"{summary['slam_time_s']:.1f} s in all{pace}")
     if "closures" in summary:
-        c = summary["closures"]
-        typer.echo(f"graph     {summary['submaps']} submaps, one map; closures tried {c['tried']}, accepted {c['accepted']}, "
-                   f"rejected {c['rejected']} (fit {c['rejected_fit']}, gate {c['rejected_gate']}, unconfirmed {c['unconfirmed']})")
+        _echo_graph(summary)
     if "evaluation" in summary:
         ev = summary["evaluation"]
         typer.echo(f"RPE       {100 * ev['rpe_translation_median_m']:.2f} cm, {ev['rpe_rotation_median_deg']:.3f} deg (median, consecutive scans); "
@@ -288,6 +286,13 @@ def slam(
     typer.echo(f"wrote     {folder}/ ({', '.join([*written, 'config.yaml'])})")
     if result.failed:
         _fail(f"{log_path}: {result.failed}; the outputs hold the {len(result.estimates)} scans before it")
+
+
+def _echo_graph(graph: dict) -> None:
+    """Global SLAM's line: submaps and the closures tried, accepted and rejected (GlobalSlam.summary)."""
+    c = graph["closures"]
+    typer.echo(f"graph     {graph['submaps']} submaps, one map; closures tried {c['tried']}, accepted {c['accepted']}, "
+               f"rejected {c['rejected']} (fit {c['rejected_fit']}, gate {c['rejected_gate']}, unconfirmed {c['unconfirmed']})")
 
 
 def _endpoints(w, start: Optional[str], goal: Optional[str], radius: float, with_heading: bool):
@@ -634,6 +639,8 @@ def fly(
     typer.echo(f"SLAM      position error RMS {100 * s['slam_position_rms_m']:.2f} cm (max {100 * s['slam_position_max_m']:.2f}), "
                f"heading RMS {s['slam_heading_rms_deg']:.3f} deg (max {s['slam_heading_max_deg']:.3f}); "
                f"{s['slam_failed']} of {s['slam_updates']} scans not matched")
+    if "slam_graph" in s:
+        _echo_graph(s["slam_graph"])
     typer.echo(f"time      {s['wall_time_s']:.1f} s wall, {s['real_time_factor']:.1f} x real time; {share}")
     typer.echo(f"wrote     {folder}/ ({', '.join(written)})")
     if s["outcome"] not in ("reached", "unreachable"):

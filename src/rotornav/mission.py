@@ -28,6 +28,7 @@ from rotornav.planning.field import path_clear
 from rotornav.planning.planner import PathPlanner, Plan
 from rotornav.recorder import OUTCOMES, TELEMETRY_COLUMNS, TIMING_FIELDS, MissionResult, Recorder, Snapshot, explored_m2
 from rotornav.sim.simulator import Simulator, SimStep
+from rotornav.slam.global_slam import GlobalSlam
 from rotornav.slam.slam import Slam
 from rotornav.vehicle.model import Helicopter, position
 
@@ -42,7 +43,7 @@ class Planner(Protocol):
 class Parts:
     """The parts a mission flies with. Any may be a user's own with the same methods."""
 
-    slam: Slam                       # match(scan, guess, gate, cov), integrate(scan, pose, match), grid
+    slam: Slam | GlobalSlam          # match(scan, guess, gate, cov), integrate(scan, pose, match), grid
     planner: Planner                 # step(grid, pose, goal, speed_mps) -> Plan
     controller: InverseSimulation    # step(state, previous controls, target) -> .controls; .trim
     estimator: OnboardEstimate       # pose, velocity, state; predict, sense, correct, correct_kalman
@@ -60,7 +61,9 @@ def default_parts(world, start: Pose2, settings: Settings, rng: np.random.Genera
     # The start is known: the estimate begins at the true state.
     estimator = OnboardEstimate(controller.helicopter, simulator.state, settings.control.substeps, m.velocity_gain, kalman)
     planner = PathPlanner(settings.planner, radius + m.safety_margin_m, rotor_radius_m=radius)
-    return Parts(Slam(settings.slam, settings.grid), planner, controller, estimator, simulator)
+    # slam.graph.submap_scans > 0: global SLAM (submaps, closures, the pose graph); else the paper's one map.
+    slam = GlobalSlam(settings.slam, settings.grid) if settings.slam.graph.submap_scans > 0 else Slam(settings.slam, settings.grid)
+    return Parts(slam, planner, controller, estimator, simulator)
 
 
 class Mission:
@@ -184,7 +187,7 @@ class Mission:
         long run of them loses the pose. Then the way ahead is checked against what the scan
         added. Returns whether the scan matched."""
         slam, est, m = self.parts.slam, self.parts.estimator, self.settings.mission
-        kalman = est.cov is not None
+        kalman, moves = est.cov is not None, getattr(slam, "map_moves", 0)  # a SLAM that closes loops counts its map's moves
         with self.record.timed("slam"):
             scan, guess, since = self.parts.simulator.scan(), est.pose, t - self.last_match_t
             gate = m.innovation_gate_m + m.innovation_gate_growth_mps * since if m.innovation_gate_m > 0 else None
@@ -194,6 +197,7 @@ class Mission:
                 # The match fused with the prediction is the estimate, and where the scan enters the map.
                 pose = est.correct_kalman(*match.result.scan_measurement(self.settings.slam.matcher.prior_points))
             estimate = slam.integrate(scan, pose, match)
+        self.replan_now |= getattr(slam, "map_moves", 0) != moves  # a closure moved the map: plan on the moved one
         self.record.slam(t, estimate.pose, self.parts.simulator.pose, estimate.matched)
         with self.record.timed("control"):
             if estimate.matched and not kalman:  # alpha-beta: the pose sets the position
@@ -224,8 +228,9 @@ class Mission:
             self.record.snapshot(rows[-1][0] if rows else 0.0, self.parts.slam.grid, self.plan_, force=True)
         if self.outcome is None:
             self.outcome, self.reason = "timeout", f"not at the goal after {self.settings.mission.max_time_s:g} s"
+        slam = self.parts.slam
         return self.record.result(self.outcome, self.reason, self.goal, self.replans, self.replans_blocked, self.hovers,
-                                  self.optimal_length_m, self.parts.slam.grid)
+                                  self.optimal_length_m, slam.grid, slam.summary() if isinstance(slam, GlobalSlam) else None)
 
     # The phases' parts.
 

@@ -67,6 +67,7 @@ class MissionResult:
     grid: object
     explored_m2: float
     snapshots: list[Snapshot] = field(default_factory=list)
+    slam_graph: dict | None = None  # global SLAM's submaps, map moves and closures (GlobalSlam.summary); None: one map
 
     @property
     def flight_time_s(self) -> float:
@@ -103,6 +104,7 @@ class MissionResult:
             "time_s": dict(self.time_s),
             "wall_time_s": self.wall_time_s,
             "real_time_factor": self.flight_time_s / self.wall_time_s if self.wall_time_s > 0 else math.nan,
+            **({"slam_graph": self.slam_graph} if self.slam_graph is not None else {}),
         }
 
 
@@ -175,13 +177,13 @@ class Recorder:
         return out
 
     def result(self, outcome: str, reason: str, goal, replans: int, replans_blocked: int, hovers: int,
-               optimal_length_m: float, grid) -> MissionResult:
+               optimal_length_m: float, grid, slam_graph: dict | None = None) -> MissionResult:
         """The mission's result, the wall time taken up to now."""
         return MissionResult(outcome, reason, self.world.name, self.start, goal, self.telemetry(), np.array(self.slam_t),
                              np.array(self.slam_estimated), np.array(self.slam_true),
                              np.array(self.slam_matched, dtype=bool), replans, replans_blocked, hovers,
                              dict(self.time_s), time.perf_counter() - self.wall0, optimal_length_m, grid,
-                             explored_m2(grid), self.snapshots)
+                             explored_m2(grid), self.snapshots, slam_graph)
 
 
 def explored_m2(grid) -> float:

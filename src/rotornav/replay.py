@@ -47,8 +47,7 @@ class ReplayResult:
             "log_duration_s": self.estimates[-1].stamp - self.estimates[0].stamp if self.stamps_usable else None,
         }
         if isinstance(self.slam, GlobalSlam):
-            out["submaps"] = len(self.slam.submaps)
-            out["closures"] = self.slam.closures.summary()
+            out.update(self.slam.summary())
         return out
 
 

@@ -20,7 +20,7 @@ from rotornav.sensors.laser import LaserScan
 from rotornav.slam.grid import OccupancyGrid, crossed_cells
 from rotornav.slam.matcher import ScanMatcher
 from rotornav.slam.pose_graph import PoseGraph, Relation
-from rotornav.slam.slam import Estimate, Slam
+from rotornav.slam.slam import Estimate, ScanMatch, Slam
 
 
 @dataclass
@@ -78,8 +78,10 @@ def _distance_m(a: Pose2, b: Pose2) -> float:
 
 
 class GlobalSlam:
-    """``add(scan, guess)`` per scan, the guess in the local frame (``predict``); ``poses()``
-    the optimised trajectory in the graph's frame (the first scan's pose is the anchor)."""
+    """``add(scan, guess)`` per scan of a log, the guess in the local frame (``predict``);
+    ``poses()`` the optimised trajectory in the graph's frame (the first scan's pose is the
+    anchor). A mission uses it as it uses Slam: ``match``, ``integrate``, ``add_seed_scan`` and
+    ``grid`` (the whole map, in the local frame it flies by)."""
 
     def __init__(self, settings: SlamSettings | None = None, grid: GridSettings | None = None) -> None:
         self.settings = settings if settings is not None else SlamSettings()
@@ -103,25 +105,68 @@ class GlobalSlam:
         self._node_of: list[int | None] = []  # every estimate's node (None: the scan joined no node)
         self._unmatched = 0
         self._cut: dict[int, int] = {}  # submaps left by a restart, not yet joined again: tries left
+        self.map_moves = 0  # optimisations after an accepted closure: each may move the map under a planner
+        self._map = OccupancyGrid(self.local.grid.settings)  # the whole map in the local frame (``grid``)
+        self._map_nodes, self._map_stale = 0, False  # nodes drawn into it; redraw at the next read
 
     def predict(self, stamp: float | None = None, model: str = "velocity") -> Pose2:
         """The local chain's guess for the next scan (Slam.predict), local frame."""
         return self.local.predict(stamp, model)
 
     def add(self, scan: LaserScan, guess: Pose2) -> Estimate:
-        """One scan: matched against the active submap; a node and its relation to the last
-        node join the graph; the submap may finish; a loop closure may be tried."""
-        s, g = self.settings, self.settings.graph
+        """One scan of a log: matched against the active submap from ``guess`` (a run of
+        unmatched scans starts a new submap instead, tied by the motion alone), then joined
+        to the graph (``integrate``)."""
         first = not self.graph.guesses
-        usable = int(scan.valid.sum()) >= s.matcher.min_points  # a blind scan (a blackout) is no sign of being lost
-        if not first and usable and 0 < s.restart_after <= self._unmatched:
-            estimate = self._restart(scan, guess)  # lost: a new submap at the guess, tied by the motion alone
+        usable = int(scan.valid.sum()) >= self.settings.matcher.min_points  # a blind scan (a blackout) is no sign of being lost
+        if not first and usable and 0 < self.settings.restart_after <= self._unmatched:
+            return self._join(scan, self._restart(scan, guess))  # lost: a new submap at the guess
+        estimate = self.local.update(scan, guess)
+        self._unmatched = 0 if estimate.matched else self._unmatched + usable
+        return self._join(scan, estimate)
+
+    # The mission's interface, as Slam's: match, then integrate at the pose the caller settled on.
+
+    def match(self, scan: LaserScan, guess: Pose2, max_shift_m: float | None = None, guess_cov=None) -> ScanMatch:
+        """``scan`` matched against the active submap from ``guess`` (local frame; Slam.match)."""
+        return self.local.match(scan, guess, max_shift_m, guess_cov)
+
+    def integrate(self, scan: LaserScan, pose: Pose2, match: ScanMatch | None = None) -> Estimate:
+        """``scan`` at ``pose`` (local frame) into the active submap (Slam.integrate), then its
+        node into the graph, with the closures that are due."""
+        return self._join(scan, self.local.integrate(scan, pose, match))
+
+    def add_seed_scan(self, scan: LaserScan) -> None:
+        """A scan at rest at the start pose, into the first submap (Slam.add_seed_scan)."""
+        self.local.add_seed_scan(scan)
+
+    @property
+    def grid(self) -> OccupancyGrid:
+        """The whole map in the local chain's frame, for a planner that flies by the local
+        estimate: every node's scan at its optimised pose, moved so that the last node sits
+        at its local pose. Redrawn when a closure moved the graph; between, the new nodes are
+        drawn at their local poses (the chain's and the graph's steps agree there)."""
+        if self._map_stale:
+            self._map, self._map_nodes, self._map_stale = OccupancyGrid(self.local.grid.settings), 0, False
+            poses = self.poses()
+            if poses:
+                to_local = self._node_local[len(poses) - 1].compose(poses[-1].inverse())
+                poses = [to_local.compose(p) for p in poses]
         else:
-            estimate = self.local.update(scan, guess)
-            self._unmatched = 0 if estimate.matched else self._unmatched + usable
+            poses = self._node_local
+        for k in range(self._map_nodes, min(len(self._scans), len(poses))):
+            self._map.integrate(self.local._as_mapped(self._scans[k]), poses[k])
+        self._map_nodes = max(self._map_nodes, min(len(self._scans), len(poses)))
+        return self._map
+
+    def _join(self, scan: LaserScan, estimate: Estimate) -> Estimate:
+        """The estimate's node and its relation to the last node join the graph (a scan
+        neither matched nor mapped joins nothing: it says nothing better than its guess); the
+        submap may finish; closures may be tried, and then the graph optimised again."""
+        g, first = self.settings.graph, not self.graph.guesses
         if not first and not estimate.matched and not estimate.map_updated:
             self._node_of.append(None)
-            return estimate  # nothing to join: the scan says nothing better than the guess
+            return estimate
         self._add_node(scan, estimate, first)
         self._node_of.append(len(self.graph) - 1)
         if estimate.map_updated:
@@ -134,6 +179,8 @@ class GlobalSlam:
             closed += self._try_closures(scan, k)
         if closed:
             self.graph.optimise(g.closure_iterations, g.closure_settled_m)
+            self.map_moves += 1
+            self._map_stale = True
         return estimate
 
     def _add_node(self, scan: LaserScan, estimate: Estimate, first: bool) -> None:
@@ -294,6 +341,10 @@ class GlobalSlam:
             else:
                 contradicted = True
         return partner, contradicted
+
+    def summary(self) -> dict:
+        """Submaps, the map's moves by closures, and the closures tried, accepted and rejected."""
+        return {"submaps": len(self.submaps), "map_moves": self.map_moves, "closures": self.closures.summary()}
 
     def poses(self) -> list[Pose2]:
         """Every node's optimised pose, graph frame; once the graph is ill-posed
