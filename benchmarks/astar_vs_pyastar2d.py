@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from rotornav.planning import astar
-from rotornav.world.loaders import read_movingai
+from rotornav.world.movingai import read_movingai
 from rotornav.world.movingai import read_scenarios
 
 # pyastar2d keeps its open list in a std::priority_queue: libstdc++'s sift-up and its

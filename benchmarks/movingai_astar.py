@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from rotornav.planning import astar
-from rotornav.world.loaders import read_movingai
+from rotornav.world.movingai import read_movingai
 from rotornav.world.movingai import read_scenarios
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "movingai"

@@ -153,6 +153,85 @@ def test_sigint_keeps_finished_results(tmp_path):
     assert len(again) == 40 and {r["id"] for r in kept} <= {r["id"] for r in again}
 
 
+def _children(pid: int) -> set[int]:
+    """Every process below ``pid`` (Linux's /proc: the children lists of its threads, down the tree)."""
+    from pathlib import Path
+
+    found, todo = set(), [pid]
+    while todo:
+        for task in Path(f"/proc/{todo.pop()}/task").glob("*"):
+            try:
+                kids = {int(c) for c in (task / "children").read_text().split()}
+            except OSError:
+                continue
+            todo += list(kids - found)
+            found |= kids
+    return found
+
+
+def _alive(pid: int) -> bool:
+    from pathlib import Path
+
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="workers die with their parent through Linux's prctl")
+def test_kill_9_leaves_no_worker_and_the_resume_runs_each_mission_once(tmp_path):
+    """The campaign killed with SIGKILL mid-run (twice, at different moments): within 5 s no
+    worker of it is left flying, and the resumed campaign holds every mission exactly once,
+    with the results of an uninterrupted run."""
+    out = tmp_path / "c"
+    cmd = [sys.executable, "-m", "rotornav.cli", "campaign", "--out", str(out), "--worlds", "dead-end",
+           "--world-seeds", "0..4", "--seeds", "0..1", "--set", "mission.max_time_s=6", "--workers", "2"]
+    results = out / "results.jsonl"
+    for at_least in (1, 4):
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        deadline = time.time() + 90
+        while time.time() < deadline and (not results.exists() or len(read_results(results)) < at_least):
+            time.sleep(0.05)
+        workers = _children(proc.pid)
+        assert workers, "the campaign had no workers to kill"
+        proc.kill()
+        proc.wait(timeout=10)
+        time.sleep(5)
+        assert not [w for w in workers if _alive(w)], "workers flew on after their campaign was killed"
+    assert len(read_results(results)) < 10
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
+    assert done.returncode == 0, done.stderr
+    again = read_results(results)
+    assert len(again) == 10 and len({r["id"] for r in again}) == 10  # every mission, once
+    whole = run_campaign(Campaign(["dead-end"], list(range(5)), [0, 1], {"mission.max_time_s": [6]}), tmp_path / "whole", "local", workers=2)
+    assert sorted(map(json.dumps, map(comparable, again))) == sorted(map(json.dumps, map(comparable, whole)))
+
+
+def test_a_second_campaign_into_the_same_folder_is_refused(tmp_path):
+    from rotornav.campaign import _FolderLock
+
+    held = _FolderLock(tmp_path)
+    try:
+        with pytest.raises(CampaignError, match=f"another campaign is running into this folder \\(pid {__import__('os').getpid()}\\)"):
+            run_campaign(tiny(), tmp_path, "local", workers=1)
+    finally:
+        held.release()
+    assert len(run_campaign(tiny(), tmp_path, "local", workers=1)) == 4  # free again once released
+
+
+def test_wrong_shaped_result_lines_are_skipped_with_their_line_number(tmp_path):
+    run_campaign(tiny(), tmp_path, "local", workers=1)
+    lines = (tmp_path / "results.jsonl").read_text().splitlines()
+    # Valid JSON of the wrong shape (was a KeyError that stopped the resume), then a cut last line.
+    (tmp_path / "results.jsonl").write_text("\n".join([lines[0], '{"id": 3}', "[1, 2]", *lines[2:]]) + '\n{"id": "cut sh')
+    warned = []
+    records = run_campaign(tiny(), tmp_path, "local", workers=1, warn=warned.append)
+    assert len(records) == 4 and len({r["id"] for r in records}) == 4
+    assert [w.split(": ")[0].rsplit(":", 1)[1] for w in warned] == ["2", "3", "6"]  # line numbers, the cut one too
+    text = (tmp_path / "results.jsonl").read_text()
+    assert text.endswith("\n") and '"cut sh' not in text  # the cut line is gone, not left behind
+
+
 def test_bad_settings_are_refused_before_anything_runs(tmp_path):
     with pytest.raises(CampaignError, match="unknown setting 'mission.nope'"):
         run_campaign(tiny(sets={"mission.nope": [1]}), tmp_path / "a")

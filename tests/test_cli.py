@@ -90,6 +90,52 @@ def test_world_default_out_is_a_dated_run_folder(tmp_path, monkeypatch):
     assert latest.is_symlink() and (latest / "world.yaml").exists()
 
 
+def test_outputs_go_into_place_whole(tmp_path, monkeypatch):
+    """A rerun into the same folder replaces the earlier run's files (none stays); a folder
+    holding a user's own files is refused before any work; the files get the umask's mode."""
+    import os
+
+    out = tmp_path / "w"
+    assert runner.invoke(app, ["world", "office", "--out", str(out)]).exit_code == 0
+    (out / "from_before.txt").write_text("an earlier run's file")
+    old_umask = os.umask(0o027)
+    try:
+        r = runner.invoke(app, ["world", "maze", "--out", str(out)])
+    finally:
+        os.umask(old_umask)
+    assert r.exit_code == 0, r.output
+    assert sorted(p.name for p in out.iterdir()) == [".rotornav-run", "config.yaml", "world.pgm", "world.png", "world.yaml"]
+    assert (out / "world.yaml").stat().st_mode & 0o777 == 0o640  # 0666 less the umask 027, as a plain open gives
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no half-written folder left beside it
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("mine")
+    r = runner.invoke(app, ["world", "office", "--out", str(mine)])
+    assert r.exit_code == 2 and "holds files rotornav did not write" in r.output
+    assert sorted(p.name for p in mine.iterdir()) == ["notes.txt"]
+    monkeypatch.chdir(mine)
+    r = runner.invoke(app, ["world", "office", "--out", "."])
+    assert r.exit_code == 2 and "--out" in r.output
+
+
+def test_a_failure_is_one_line_and_debug_shows_the_traceback(tmp_path, monkeypatch):
+    """An unforeseen exception inside a command is one line (exit 2) naming it, with what was
+    written before it kept as NAME.incomplete; --debug lets the traceback through."""
+    import rotornav.viz
+
+    def broken(*args, **kwargs):
+        raise KeyError("planted")
+
+    monkeypatch.setattr(rotornav.viz, "plot_world", broken)
+    out = tmp_path / "w"
+    r = runner.invoke(app, ["world", "office", "--out", str(out)])
+    assert r.exit_code == 2 and "internal error (KeyError: 'planted'); rerun with rotornav --debug" in r.output
+    assert "Traceback" not in r.output and not out.exists()
+    assert (tmp_path / "w.incomplete" / "world.yaml").exists()  # written before the failure, kept and marked
+    r = runner.invoke(app, ["--debug", "world", "office", "--out", str(out)])
+    assert isinstance(r.exception, KeyError)
+
+
 def test_bench_writes_json(tmp_path):
     path = tmp_path / "bench.json"
     r = runner.invoke(app, ["bench", "--runs", "3", "--json", str(path)])
@@ -172,6 +218,24 @@ def test_slam_bad_input(tmp_path):
     assert r.exit_code == 2 and "no laser message" in r.output
     r = runner.invoke(app, ["slam", str(tmp_path / "odom.log"), "--motion", "jump"])
     assert r.exit_code == 2 and "--motion" in r.output
+    # Bad values are refused before the log is read, naming the option.
+    for option, value, message in (("--range-max", "0", "--range-max must be a positive number"),
+                                   ("--range-max", "inf", "--range-max must be a positive number"),
+                                   ("--map-resolution", "-1", "--map-resolution must be a positive number")):
+        r = runner.invoke(app, ["slam", str(tmp_path / "odom.log"), option, value, "--out", str(tmp_path / "o")])
+        assert r.exit_code == 2 and message in r.output and "Traceback" not in r.output, (option, value, r.output)
+    simulated_carmen_log(tmp_path / "one.log", n=1)  # no pair of scans: the RPE is no number, and JSON says null
+    r = runner.invoke(app, ["slam", str(tmp_path / "one.log"), "--out", str(tmp_path / "one")])
+    assert r.exit_code == 0, r.output
+
+    def refuse(constant):
+        raise AssertionError(f"{constant} is not JSON")
+
+    ev = json.loads((tmp_path / "one" / "evaluation.json").read_text(), parse_constant=refuse)
+    assert ev["rpe"]["translation_m"]["median"] is None
+    simulated_carmen_log(tmp_path / "short.log", n=3)  # the grid's cell is known once the preset is: before the run
+    r = runner.invoke(app, ["slam", str(tmp_path / "short.log"), "--map-resolution", "0.03", "--out", str(tmp_path / "o")])
+    assert r.exit_code == 2 and "must be a whole multiple of the grid's 0.02 m cells" in r.output and "scans" not in r.output
 
 
 def test_slam_on_the_real_logs(shared_data, tmp_path):

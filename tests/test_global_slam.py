@@ -207,7 +207,7 @@ def test_rotornav_slam_writes_one_map_with_free_space_and_the_graph(tmp_path):
     from rotornav.cli import app
     from rotornav.io.carmen import write_carmen
     from rotornav.io.laser_log import LogRecord
-    from rotornav.io.map_server import read_pgm
+    from rotornav.io.map_server import read_image
 
     gtsam = pytest.importorskip("gtsam")
     world, rng = figure_eight(), np.random.default_rng(0)
@@ -220,7 +220,7 @@ def test_rotornav_slam_writes_one_map_with_free_space_and_the_graph(tmp_path):
     graph, values = gtsam.readG2o(str(out / "graph.g2o"), False)
     assert values.size() == len(poses)  # every scan matched and became a node
     assert graph.size() >= len(poses) - 1  # the chain, and the closures
-    pixels = read_pgm(out / "map.pgm")
+    pixels = np.rint(read_image(out / "map.pgm") * 255).astype(int)
     counts = {v: int((pixels == v).sum()) for v in (0, 205, 254)}
     # Trinary: walls (0), free (254) where beams crossed, unknown (205) behind the walls. The
     # corridors' floor is about 200 m^2 of the 420 (2 cm pixels: 2500 a square metre).
@@ -257,7 +257,9 @@ def test_rotornav_slam_on_an_ill_posed_graph_fails_clearly_and_keeps_the_last_go
     result = CliRunner().invoke(app, ["slam", str(tmp_path / "eight.log"), "--preset", "defaults", "--submaps", "10", "--out", str(out)])
     assert result.exit_code == 2, result.output
     assert "scan 20: the pose graph is ill-posed near node 19" in result.output and "Traceback" not in result.output
-    stamps, kept = read_tum(out / "trajectory.tum")
+    kept_in = tmp_path / "out.incomplete"  # a failed run's outputs, kept and marked as such
+    assert not out.exists() and f"kept      what was written before the failure in {kept_in}/" in result.output
+    stamps, kept = read_tum(kept_in / "trajectory.tum")
     assert len(kept) == 20
     assert max(_distance(k, p) for k, p in zip(kept, poses)) < 0.05
-    assert "ill-posed" in json.loads((out / "summary.json").read_text())["failed"]
+    assert "ill-posed" in json.loads((kept_in / "summary.json").read_text())["failed"]

@@ -9,7 +9,7 @@ from PIL import Image
 from rotornav import World
 from rotornav.io.map_server import MapFileError, read_map, write_map
 from rotornav.world import load, walls_from_occupancy, write_world_map
-from rotornav.world.loaders import read_movingai
+from rotornav.world.movingai import read_movingai
 from conftest import brute_point_distances
 
 
@@ -140,8 +140,18 @@ def write(tmp_path, name, text):
         ("resolution: 0.05\norigin: [0, 0, 0]\n", None, "missing key(s) image"),
         ("image: m.pgm\norigin: [0, 0, 0]\n", None, "missing key(s) resolution"),
         ("image: m.pgm\nresolution: -0.05\norigin: [0, 0, 0]\n", b"P5\n2 2\n255\n\x00\x00\x00\x00", "resolution must be a positive"),
-        ("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n", b"P5\n4 4\n255\n\x00\x00\x00", "PGM says 4 x 4 pixels (16 bytes), file holds 3"),
-        ("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n", b"P6\n2 2\n255\n" + bytes(12), "not a PGM image"),
+        ("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n", b"P5\n4 4\n255\n\x00\x00\x00", "cannot decode image (OSError: image file is truncated"),
+        ("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n", b"P7\n2 2\n255\n" + bytes(12), "cannot decode image"),
+        ("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n", b"P2\n2 2\n255\n0 x 255 255\n", "cannot decode image"),
+        ("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n", b"\x89PNG\r\n\x1a\n" + bytes(30), "cannot decode image"),
+        # The issue's cases: an all-black image is no hollow box, an all-white one no empty world.
+        ("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n", b"P6\n2 2\n255\n" + bytes(12), "every pixel of m.pgm is occupied"),
+        ("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n", b"P5\n2 2\n255\n" + bytes([254] * 4), "no pixel of m.pgm is occupied"),
+        ("image: m.pgm\nresolution: true\norigin: [0, 0, 0]\n", b"P5\n2 2\n255\n\x00\xfe\xfe\xfe", "resolution must be a number, got True"),
+        ("image: m.pgm\nresolution: 0.05\norigin: [0, .nan, 0]\n", b"P5\n2 2\n255\n\x00\xfe\xfe\xfe", "origin must hold finite numbers"),
+        ("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nmode: fancy\n", b"P5\n2 2\n255\n\x00\xfe\xfe\xfe", "mode must be trinary"),
+        ("image: [m.pgm]\nresolution: 0.05\norigin: [0, 0, 0]\n", None, "image must be a file name"),
+        (b"\xff\xfe\x00binary", None, "not a text file"),
         ("image: gone.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n", None, "does not exist"),
         ("image: m.pgm\nresolution: 0.05\norigin: zero\n", b"P5\n1 1\n255\n\x00", "origin must be [x, y, yaw]"),
         ("image: m.pgm\nresolution: [0.05\n", None, "not valid YAML"),
@@ -157,6 +167,25 @@ def test_bad_map_server_files_name_file_and_problem(tmp_path, yaml_text, image, 
     assert message in str(info.value)
 
 
+def test_sixteen_bit_images_are_read_at_their_depth(tmp_path):
+    """A 16-bit PNG or PGM, walls 0 and floor 65535, with a row of mid-grey 30000 (occupancy
+    1 - 30000 / 65535 = 0.54, under map_server's 0.65: free). Read as 8-bit, every wall was
+    lost; read at their depth, the wall is the one row drawn black, and the grey row is free."""
+    from PIL import Image
+
+    pixels = np.full((20, 30), 65535, dtype=np.uint16)
+    pixels[5, 3:27] = 0  # a wall along one row (row 5 from the top)
+    pixels[12, 3:27] = 30000  # mid-grey: free for map_server (occupancy 0.54 < 0.65)
+    Image.fromarray(pixels).save(tmp_path / "m16.png")
+    (tmp_path / "m16.pgm").write_bytes(b"P5\n30 20\n65535\n" + pixels.astype(">u2").tobytes())
+    for image in ("m16.png", "m16.pgm"):
+        y = write(tmp_path, f"{image}.yaml", f"image: {image}\nresolution: 0.1\norigin: [0, 0, 0]\n")
+        m = read_map(y)
+        rows = np.nonzero(m.occupied.any(axis=1))[0]
+        assert rows.tolist() == [20 - 1 - 5], image  # row 0 of occupied is the lowest y
+        assert m.occupied.sum() == 24
+
+
 def test_bad_movingai_files(tmp_path):
     p = write(tmp_path, "short.map", "type octile\nheight 3\nwidth 4\nmap\n....\n..\n....\n")
     with pytest.raises(MapFileError, match=r"short.map:6: map row 1 has 2 cells, header says width 4"):
@@ -168,6 +197,13 @@ def test_bad_movingai_files(tmp_path):
         load(write(tmp_path, "x.txt", "hello"))
     with pytest.raises(MapFileError, match="no such file"):
         load(tmp_path / "absent.yaml")
+    # The issue's cases: binary bytes, an empty map, a map with no passable cell.
+    with pytest.raises(MapFileError, match="bin.map: not a text file"):
+        load(write(tmp_path, "bin.map", b"type octile\nheight 1\nwidth 2\nmap\n\xff\xfe\n"))
+    with pytest.raises(MapFileError, match="empty.map: height and width must be at least 1"):
+        load(write(tmp_path, "empty.map", "type octile\nheight 0\nwidth 0\nmap\n"))
+    with pytest.raises(MapFileError, match="blocked.map: no passable cell"):
+        load(write(tmp_path, "blocked.map", "type octile\nheight 2\nwidth 3\nmap\n@@T\nTT@\n"))
 
 
 def test_plain_pgm_is_read_too(tmp_path):

@@ -55,9 +55,24 @@ def test_carmen_finds_the_no_return_marker(tmp_path):
     "text, message",
     [
         ("FLASER 180 1 2 3\n", "bad.log:1: FLASER with 180 beams needs 191 fields, found 5"),
-        ("ODOM 1 2 3\n" + "FLASER x\n", "bad.log:2: FLASER needs a beam count"),
+        ("ODOM 1 2 3\n" + "FLASER x\n", "bad.log:2: FLASER beam count must be a whole number"),
         (flaser([1.0] * 5, (0, 0, 0), 1).replace("1.00", "one", 1), "bad.log:1: FLASER ranges holds a non-number"),
         ("ODOM 1 2 3 0 0 0 0 h 0\nPARAM a b c d\n", "no laser message"),
+        # The issue's cases (reliability): each a clear LogFileError, never a traceback or a silent result.
+        ("".join(flaser([math.nan] * 5, (0, 0, 0), k) for k in range(3)), "no usable reading"),
+        ("".join(flaser([0.0] * 5, (0, 0, 0), k) for k in range(3)), "no usable reading"),
+        ("".join(flaser([-1.0] * 5, (0, 0, 0), k) for k in range(3)), "no usable reading"),
+        ("".join(flaser([math.inf] * 5, (0, 0, 0), k) for k in range(3)), "no usable reading"),
+        ("".join(flaser([1e300] * 5, (0, 0, 0), k) for k in range(3)), "no usable reading"),
+        (flaser([1.0] * 5, (math.nan, 0, 0), 1), "bad.log:1: FLASER pose must be finite"),
+        (flaser([1.0] * 5, (0, math.inf, 0), 1), "bad.log:1: FLASER pose must be finite"),
+        (flaser([1.0] * 5, (1e300, 0, 0), 1), "bad.log:1: FLASER pose must be finite and within 1e+06"),
+        (flaser([1.0] * 5, (0, 0, 1e308), 1).replace("1e+308", "inf", 1), "bad.log:1: FLASER heading must be finite"),
+        (flaser([1.0] * 5, (0, 0, 0), 1).replace("FLASER 5", "FLASER 6", 1), "bad.log:1: FLASER with 6 beams needs 17 fields, found 16"),
+        (flaser([1.0] * 5, (0, 0, 0), 1).replace("FLASER 5", "FLASER 4", 1), "bad.log:1: FLASER with 4 beams needs 15 fields, found 16"),
+        (flaser([1.0] * 5, (0, 0, 0), 1).replace("FLASER 5", "FLASER 99999999999", 1), "FLASER beam count must lie in 0 to 100000"),
+        (robotlaser([1.0] * 5, (0, 0, 0), 1).replace(f" {math.pi / 4} ", " 0 ", 1), "angular resolution must be non-zero"),
+        (robotlaser([1.0] * 5, (0, 0, 0), 1).replace(" 5 1.00", " 5.5 1.00", 1), "ROBOTLASER1 beam count must be a whole number"),
     ],
 )
 def test_carmen_errors_name_file_and_line(tmp_path, text, message):
@@ -66,6 +81,36 @@ def test_carmen_errors_name_file_and_line(tmp_path, text, message):
     with pytest.raises(LogFileError) as info:
         read_carmen(path)
     assert message in str(info.value)
+
+
+def test_carmen_readings_that_are_no_return(tmp_path):
+    """NaN, inf, zero, negative and absurd readings are no return, and the range limit comes
+    from the finite readings: a beam of 1e300 m in every scan does not set it."""
+    path = tmp_path / "mixed.log"
+    path.write_text("".join(flaser([2.0, math.nan, 0.0, -1.0, 1e300, 3.0 + 0.1 * k, math.inf, 2.5], (0, 0, 0), k) for k in range(30)))
+    scan = read_carmen(path)[0].scan
+    assert scan.range_max == pytest.approx(5.9)  # the largest finite reading: no maximum repeats in 5 % of the scans
+    assert scan.valid.tolist() == [True, False, False, False, False, True, False, True]
+
+
+def test_broken_gzip_is_a_log_file_error(tmp_path):
+    """A cut gzip (EOFError inside gzip) and a corrupt one (zlib.error, BadGzipFile) name the file."""
+    whole = gzip.compress("".join(flaser([1.0] * 180, (0, 0, 0), k) for k in range(50)).encode())
+    cut, corrupt, not_gzip = tmp_path / "cut.log.gz", tmp_path / "corrupt.log.gz", tmp_path / "plain.log.gz"
+    cut.write_bytes(whole[: len(whole) // 2])
+    corrupt.write_bytes(whole[:20] + bytes(b ^ 0x5A for b in whole[20:60]) + whole[60:])
+    not_gzip.write_bytes(b"FLASER 2 1 1 0 0 0 0 0 0 0 h 0\n")
+    for path in (cut, corrupt, not_gzip):
+        with pytest.raises(LogFileError, match=f"{path.name}: cannot read log"):
+            read_carmen(path)
+
+
+def test_a_bad_range_limit_is_refused(tmp_path):
+    path = tmp_path / "ok.log"
+    path.write_text(flaser([1.0] * 5, (0, 0, 0), 1))
+    for bad in (0.0, -1.0, math.inf, math.nan):
+        with pytest.raises(ValueError, match="range limit must be a positive number"):
+            read_carmen(path, bad)
 
 
 def test_open_log_refuses_unknown_and_missing(tmp_path):

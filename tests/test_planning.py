@@ -11,7 +11,7 @@ from rotornav import OccupancyGrid, Pose2, World
 from rotornav.config import PlannerSettings, Settings
 from rotornav.explore import explore, grid_from_world
 from rotornav.planning import NoPathError, PathPlanner, PotentialField, astar, inflate
-from rotornav.world.loaders import read_movingai
+from rotornav.world.movingai import read_movingai
 from rotornav.world.movingai import read_scenarios
 
 SQRT2 = math.sqrt(2.0)
@@ -144,6 +144,17 @@ def test_field_alone_stalls_in_a_u_trap_and_astar_with_the_field_gets_out():
     assert flight.min_clearance_m >= settings.vehicle.radius_m
     # The flight goes round the U: it leaves the row y = 5 by more than the U's half width.
     assert np.abs(flight.flown[:, 2] - 5.0).max() > 1.5
+
+
+def test_an_enclosed_goal_on_the_known_map_is_unreachable_not_flown_into():
+    """A goal inside a closed 2 x 2 m box: every wall of the known map is certain, so none of
+    the planner's filters of sparse hits may drop it (they did: a path through the box's wall,
+    ending in a collision). The plan says unreachable, before any flight."""
+    walls = [(0, 0, 10, 0), (10, 0, 10, 6), (10, 6, 0, 6), (0, 6, 0, 0), (6, 2, 8, 2), (8, 2, 8, 4), (8, 4, 6, 4), (6, 4, 6, 2)]
+    world = World.from_segments(walls, Pose2(2.0, 3.0, 0.0), (7.0, 3.0), "box")
+    flight = explore(world, world.start, world.goal, Settings(), known_map=True)
+    assert flight.outcome == "unreachable", flight.reason
+    assert flight.flown_length_m == 0.0
 
 
 def test_field_paths_are_clear_and_within_the_curvature_limit():

@@ -10,6 +10,7 @@ from typer.testing import CliRunner
 
 from rotornav import LaserRangeFinder, Pose2
 from rotornav.cli import app
+from rotornav.io.bags import write_bag
 from rotornav.world.world import World
 
 pytest.importorskip("rosbags", reason="the 'bags' extra (rosbags) is not installed")
@@ -22,24 +23,6 @@ def corridor() -> World:
     for x in np.arange(-1.0, 13.5, 1.7):
         segments += [(x, 2.7, x + 0.3, 2.7), (x + 0.3, 2.7, x + 0.3, 3.0), (x, 2.7, x, 3.0)]
     return World.from_segments(segments)
-
-
-def write_bag(path, scans) -> None:
-    """The scans as sensor_msgs/LaserScan on /scan in a ROS 2 bag (sqlite3), as a driver writes them."""
-    from rosbags.rosbag2 import Writer
-    from rosbags.typesys import Stores, get_typestore
-
-    store = get_typestore(Stores.ROS2_HUMBLE)
-    msg_type = store.types["sensor_msgs/msg/LaserScan"]
-    header, stamp = store.types["std_msgs/msg/Header"], store.types["builtin_interfaces/msg/Time"]
-    with Writer(path, version=8) as writer:
-        conn = writer.add_connection("/scan", msg_type.__msgtype__, typestore=store)
-        for scan in scans:
-            sec, nsec = int(scan.stamp), int(round((scan.stamp % 1) * 1e9))
-            ranges = np.where(np.isfinite(scan.ranges), scan.ranges, 0.0).astype(np.float32)  # no return: 0, as drivers do
-            msg = msg_type(header(stamp(sec, nsec), "laser"), scan.angle_min, scan.angle_min + scan.angle_increment * (len(ranges) - 1),
-                           scan.angle_increment, 0.0, 0.025, scan.range_min, scan.range_max, ranges, np.zeros(0, dtype=np.float32))
-            writer.write(conn, sec * 10**9 + nsec, store.serialize_cdr(msg, msg_type.__msgtype__))
 
 
 def test_a_dense_bag_keeps_its_straight_path_at_its_length(tmp_path):

@@ -32,6 +32,7 @@ from rotornav.config import (
     planner_margin_m,
     settings_from_dict,
 )
+from rotornav.files import json_text
 from rotornav.mission import (
     TIMING_FIELDS,  # summary fields that depend on the machine, not the flight
 )
@@ -205,16 +206,25 @@ def run_one(params: dict) -> dict:
     return record
 
 
-def read_results(path: Path) -> list[dict]:
-    """The records of results.jsonl; a line cut short by a stop is ignored."""
+RECORD_KEYS = ("id", "world", "world_seed", "seed", "set", "status", "outcome")  # what a result line must hold
+
+
+def read_results(path: Path, warn: Callable[[str], None] | None = None) -> list[dict]:
+    """The records of results.jsonl. A line cut short by a stop, or one that is not a record
+    (not JSON, or without RECORD_KEYS), is skipped, with a ``warn`` naming its line number."""
     if not path.exists():
         return []
     out = []
-    for line in path.read_text().splitlines():
+    for number, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
         try:
-            out.append(json.loads(line))
+            record = json.loads(line)
         except json.JSONDecodeError:
+            record = None
+        if not isinstance(record, dict) or any(k not in record for k in RECORD_KEYS):
+            if warn and line.strip():
+                warn(f"{path}:{number}: not a result record, skipped (its mission runs again)")
             continue
+        out.append(record)
     return out
 
 
@@ -223,14 +233,16 @@ class _Appender:
 
     def __init__(self, path: Path):
         self.path = path
-        # A stop can leave a half-written last line: end it so the next record starts clean.
-        if path.exists() and path.stat().st_size > 0 and not path.read_bytes().endswith(b"\n"):
-            with open(path, "ab") as f:
-                f.write(b"\n")
+        # A stop can leave a half-written last line: cut it off, so the file holds whole records only.
+        if path.exists() and path.stat().st_size > 0:
+            data = path.read_bytes()
+            if not data.endswith(b"\n"):
+                with open(path, "r+b") as f:
+                    f.truncate(data.rfind(b"\n") + 1)
         self.file = open(path, "a", encoding="utf-8")
 
     def __call__(self, record: dict) -> None:
-        self.file.write(json.dumps(record, default=str) + "\n")
+        self.file.write(json_text(record, None) + "\n")
         self.file.flush()
         os.fsync(self.file.fileno())
 
@@ -238,10 +250,37 @@ class _Appender:
         self.file.close()
 
 
+class _FolderLock:
+    """An exclusive lock on a campaign folder (flock on its .lock file), held for the run: a
+    second campaign into the same folder is refused instead of flying every mission twice."""
+
+    def __init__(self, folder: Path):
+        import fcntl
+
+        self.file = open(folder / ".lock", "a+")
+        try:
+            fcntl.flock(self.file.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self.file.seek(0)
+            holder = self.file.read().strip() or "another process"
+            self.file.close()
+            raise CampaignError(f"{folder}: another campaign is running into this folder ({holder}); "
+                                "wait for it, or choose another --out") from None
+        self.file.seek(0)
+        self.file.truncate()
+        self.file.write(f"pid {os.getpid()}\n")
+        self.file.flush()
+
+    def release(self) -> None:
+        self.file.close()  # closing drops the flock
+
+
 def run_campaign(campaign: Campaign, out: str | Path, engine: str = "local", workers: int | None = None,
-                 address: str | None = None, progress: Callable[[int, int, Counter], None] | None = None) -> list[dict]:
+                 address: str | None = None, progress: Callable[[int, int, Counter], None] | None = None,
+                 warn: Callable[[str], None] | None = None) -> list[dict]:
     """Runs what ``out/results.jsonl`` does not hold yet and returns every record. Ray is
-    connected (or started) before anything is written."""
+    connected (or started) before anything is written; the folder is locked for the run;
+    ``warn`` hears of result lines skipped as unreadable."""
     runs = campaign.runs()
     if engine not in ("local", "ray"):
         raise CampaignError(f"engine must be local or ray, got {engine!r}")
@@ -250,8 +289,16 @@ def run_campaign(campaign: Campaign, out: str | Path, engine: str = "local", wor
         ray = _connect_ray(address)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    lock = _FolderLock(out)
+    try:
+        return _run_locked(runs, out, ray, workers, progress, warn)
+    finally:
+        lock.release()
+
+
+def _run_locked(runs: list[dict], out: Path, ray, workers: int | None, progress, warn) -> list[dict]:
     results_path = out / "results.jsonl"
-    done = {r["id"]: r for r in read_results(results_path)}
+    done = {r["id"]: r for r in read_results(results_path, warn)}
     todo = [r for r in runs if r["id"] not in done]
     wanted = {r["id"] for r in runs}
     counts = Counter(r["outcome"] for r in done.values() if r["id"] in wanted)
@@ -286,7 +333,7 @@ def _local_map(runs: list[dict], workers: int | None):
         for r in runs:
             yield run_one(r)
         return
-    with ProcessPoolExecutor(max_workers=n) as pool:
+    with ProcessPoolExecutor(max_workers=n, initializer=_die_with_parent, initargs=(os.getpid(),)) as pool:
         pending = {pool.submit(run_one, r) for r in runs}
         try:
             while pending:
@@ -297,6 +344,19 @@ def _local_map(runs: list[dict], workers: int | None):
             for f in pending:
                 f.cancel()
             raise
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """In a worker: the kernel kills it when the campaign dies (kill -9 included), so that
+    no mission flies on unwatched (Linux's PR_SET_PDEATHSIG; elsewhere, a no-op)."""
+    import ctypes
+
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # 1: PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent_pid:  # the parent died before the call: go now
+        os.kill(os.getpid(), signal.SIGKILL)
 
 
 def _connect_ray(address: str | None):

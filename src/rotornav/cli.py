@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Optional
@@ -17,9 +16,19 @@ from rotornav.config import (
     planner_margin_m,
     settings_from_dict,
 )
-from rotornav.files import write_text_atomic
+from rotornav.files import json_text, write_text_atomic
+from rotornav.io.runs import final_place
 
-app = typer.Typer(
+class _Cli(typer.Typer):
+    """A Typer whose every command turns a failure into one line on stderr and exit status 2
+    (see _one_error_path); ``rotornav --debug COMMAND`` shows the traceback instead."""
+
+    def command(self, *args, **kwargs):
+        register = super().command(*args, **kwargs)
+        return lambda fn: register(_one_error_path(fn))
+
+
+app = _Cli(
     help=(
         "rotornav: a rotary-wing MAV flies itself to a target inside an unknown building, "
         "with one 2D laser as its only sensor. Each command below has its own --help."
@@ -35,6 +44,50 @@ app = typer.Typer(
 
 class UserError(Exception):
     """Bad input from the user: printed as one clear line, exit status 2."""
+
+
+_debug = {"on": False}  # rotornav --debug: tracebacks instead of one-line errors
+
+
+def _one_line(error: BaseException) -> str:
+    """What went wrong, in one line: the project's errors and ValueError say it themselves;
+    an OSError names its file; anything else is a fault of rotornav's, said as one."""
+    if isinstance(error, OSError) and error.filename is not None:
+        return f"{error.filename}: {error.strerror or error}"
+    if isinstance(error, (UserError, ValueError, RuntimeError, OSError, MemoryError)):  # TrimError, IllPosedGraph are RuntimeErrors
+        text = " ".join(str(error).split()) or type(error).__name__
+        return text if isinstance(error, (UserError, ValueError)) else f"{type(error).__name__}: {text}"
+    return f"internal error ({type(error).__name__}: {' '.join(str(error).split())[:200]}); rerun with rotornav --debug for the traceback"
+
+
+def _one_error_path(fn):
+    """``fn`` (a command) with every exception it lets out turned into one line and exit 2."""
+    import functools
+
+    from rotornav.io.runs import finish_run_dirs
+
+    @functools.wraps(fn)
+    def command(*args, **kwargs):
+        complete = False
+        try:
+            result = fn(*args, **kwargs)
+            complete = True
+            return result
+        except typer.Exit as done:
+            complete = done.exit_code in (0, 1)  # 1: a flight that ended short of the goal, its outputs whole
+            raise
+        except (typer.Abort, KeyboardInterrupt):
+            raise
+        except Exception as error:  # every failure: one line, unless --debug asks for the traceback
+            if _debug["on"]:
+                raise
+            _fail(_one_line(error))
+        finally:
+            placed = finish_run_dirs(complete)  # the outputs into place whole, or kept as NAME.incomplete
+            if placed and not complete:
+                typer.secho(f"kept      what was written before the failure in {placed[0]}/", err=True)
+
+    return command
 
 
 def _fail(message: str) -> None:
@@ -76,8 +129,10 @@ def _version(value: bool) -> None:
 @app.callback()
 def main(
     version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version and exit."),
+    debug: bool = typer.Option(False, "--debug", help="On a failure, show the Python traceback instead of the one-line error."),
 ) -> None:
     """rotornav command line."""
+    _debug["on"] = debug
 
 
 @app.command()
@@ -170,7 +225,7 @@ def world(
             typer.echo(f"          {d.width_m:.2f} m at x={d.x:.2f} y={d.y:.2f}: "
                        f"{'too narrow for the rotor' if d in shut else 'the rotor passes without its margin'}")
     for name in ("world.yaml", "world.pgm", "world.png", "config.yaml"):
-        typer.echo(f"wrote     {folder / name}")
+        typer.echo(f"wrote     {final_place(folder) / name}")
 
 
 @app.command()
@@ -205,6 +260,7 @@ def slam(
     )
 
     from rotornav.evaluation import evaluate
+    from rotornav.io.laser_log import MAX_RANGE_M
     from rotornav.io.logs import LogFileError, open_log
     from rotornav.io.map_server import write_grid_map
     from rotornav.io.runs import make_run_dir
@@ -214,6 +270,10 @@ def slam(
 
     if motion not in ("previous", "translation", "velocity"):
         _fail(f"--motion {motion!r}: use previous, translation or velocity")
+    if range_max_m is not None and not (0 < range_max_m <= MAX_RANGE_M):
+        _fail(f"--range-max must be a positive number of metres up to {MAX_RANGE_M:g}, got {range_max_m}")
+    if map_resolution_m is not None and not (0 < map_resolution_m < math.inf):
+        _fail(f"--map-resolution must be a positive number of metres, got {map_resolution_m}")
     try:
         log = open_log(log_path, topic, range_max_m)
     except LogFileError as error:
@@ -225,6 +285,9 @@ def slam(
     if submaps == 1:
         _fail("--submaps 1: a submap holds at least 2 scans (0: one map)")
     settings = _settings(config, None if preset == "defaults" else preset, slam__graph__submap_scans=submaps)
+    cell_m = settings.grid.cell_m
+    if map_resolution_m is not None and abs(round(map_resolution_m / cell_m) * cell_m - map_resolution_m) > 1e-6 * map_resolution_m:
+        _fail(f"--map-resolution {map_resolution_m} m must be a whole multiple of the grid's {cell_m} m cells")
     typer.echo(f"preset    {preset} ({why})")
     folder = make_run_dir(out, f"slam_{log_path.name.split('.')[0]}")
     columns = (TextColumn("slam"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[status]}"), TimeRemainingColumn())
@@ -256,7 +319,7 @@ def slam(
     if result.references is not None:
         write_tum(folder / "reference.tum", stamps, result.references)
         evaluation = evaluate(estimated, result.references)
-        write_text_atomic(folder / "evaluation.json", json.dumps(evaluation, indent=2) + "\n")
+        write_text_atomic(folder / "evaluation.json", json_text(evaluation) + "\n")
         trajectories["reference"] = result.references
         summary["evaluation"] = {
             "ate_rms_m": evaluation["ate_m"]["rms"],
@@ -265,7 +328,7 @@ def slam(
             "rpe_translation_p90_m": evaluation["rpe"]["translation_m"]["p90"],
             "rpe_rotation_p90_deg": evaluation["rpe"]["rotation_deg"]["p90"],
         }
-    write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+    write_text_atomic(folder / "summary.json", json_text(summary) + "\n")
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
     restarts = f", {summary['restarts']} new maps" if summary["restarts"] and "closures" not in summary else ""
     plot_map(whole_map, folder / "map.png", trajectories, f"{log_path.name}: {summary['matched']}/{summary['scans']} scans matched{restarts}")
@@ -283,7 +346,7 @@ def slam(
                    f"p90 {100 * ev['rpe_translation_p90_m']:.2f} cm, {ev['rpe_rotation_p90_deg']:.2f} deg")
         typer.echo(f"ATE       {ev['ate_rms_m']:.3f} m RMS after a rigid alignment")
     written += ["reference.tum", "evaluation.json"] if result.references is not None else []
-    typer.echo(f"wrote     {folder}/ ({', '.join([*written, 'config.yaml'])})")
+    typer.echo(f"wrote     {final_place(folder)}/ ({', '.join([*written, 'config.yaml'])})")
     if result.failed:
         _fail(f"{log_path}: {result.failed}; the outputs hold the {len(result.estimates)} scans before it")
 
@@ -310,6 +373,9 @@ def _endpoints(w, start: Optional[str], goal: Optional[str], radius: float, with
             psi_deg = float(psi_text)
         except ValueError:
             _fail(f"--start expects x,y or x,y,psi_deg in m and deg, got {psi_text!r} for the heading")
+        if not math.isfinite(psi_deg):
+            _fail(f"--start heading must be a finite number of degrees, got {psi_text!r}")
+        psi_deg = math.remainder(psi_deg, 360.0)  # 1e308 deg is a heading too, once wrapped
     s_xy = _point(start, "--start")
     for name, (x, y) in (("--start", s_xy or (w.start.x, w.start.y)), ("--goal", g)):
         xmin, ymin, xmax, ymax = w.bounds
@@ -330,6 +396,8 @@ def _point(text: Optional[str], name: str) -> Optional[tuple[float, float]]:
         x, y = (float(v) for v in text.split(","))
     except ValueError:
         _fail(f"{name} must be x,y in metres, got {text!r}")
+    if not (math.isfinite(x) and math.isfinite(y)):
+        _fail(f"{name} must be finite x,y in metres, got {text!r}")
     return x, y
 
 
@@ -380,16 +448,16 @@ def plan(
         first = result.snapshots[0].plan
         path = {**summary, "astar_cells_m": first.waypoints.tolist(), "trajectory": result.flown[:, 1:].tolist(),
                 "trajectory_columns": ["x_m", "y_m", "psi_rad"]}
-        write_text_atomic(folder / "path.json", json.dumps(path) + "\n")
+        write_text_atomic(folder / "path.json", json_text(path, None) + "\n")
         plot_plan(w, first.waypoints, result.flown[:, 1:3], folder / "plan.png", radius,
                   f"{w.name}: A* and field trajectory, {result.flown_length_m:.1f} m (optimal {result.optimal_length_m:.1f} m)")
         written = ["path.json", "summary.json", "plan.png"]
-    write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+    write_text_atomic(folder / "summary.json", json_text(summary) + "\n")
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
     typer.echo(f"outcome   {result.outcome}: {result.reason}")
     typer.echo(f"length    {result.flown_length_m:.2f} m flown, {result.optimal_length_m:.2f} m optimal for the disc "
                f"(ratio {summary['length_ratio']:.3f}), {result.replans} A* replans, {result.dead_ends} dead ends")
-    typer.echo(f"wrote     {folder}/ ({', '.join(written + ['config.yaml'])})")
+    typer.echo(f"wrote     {final_place(folder)}/ ({', '.join(written + ['config.yaml'])})")
     if result.outcome not in ("reached", "unreachable"):
         raise typer.Exit(1)
 
@@ -428,7 +496,7 @@ def trim_cmd(
     _, heli = _heli_settings(config, preset, stabilizer)
     summary = _trim_or_fail(heli, speed).summary(heli)
     if as_json:
-        typer.echo(json.dumps(summary, indent=2))
+        typer.echo(json_text(summary))
         return
     c = summary["controls_deg"]
     f = summary["flapping_deg"]
@@ -464,7 +532,7 @@ def linearize(
     model = linearize_model(heli, _trim_or_fail(heli, speed))
     ev = model.eigenvalues
     if as_json:
-        typer.echo(json.dumps({
+        typer.echo(json_text({
             "speed_mps": speed, "states": list(LINEAR_STATES), "controls": list(CONTROL_NAMES), "outputs": list(OUTPUTS),
             "frames": "body x forward, y right, z down; earth x as rotornav's, y = -north, z down; rad, m/s",
             "A": model.a.tolist(), "B": model.b.tolist(), "C": model.c.tolist(),
@@ -530,7 +598,7 @@ def maneuver(
         flight = fly(traj, settings, np.random.default_rng(seed), controller, progress=advance)
     m = metrics(flight, settings)
     write_csv(folder / "maneuver.csv", flight.table())
-    write_text_atomic(folder / "metrics.json", json.dumps(m, indent=2) + "\n")
+    write_text_atomic(folder / "metrics.json", json_text(m) + "\n")
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
     ms = settings.maneuver
     parts = [f"gusts {ms.wind_sigma_mps:g} m/s"] if ms.wind_sigma_mps else []
@@ -543,7 +611,7 @@ def maneuver(
                f"heading RMS {m['heading_rms_deg']:.2f} deg, max {m['heading_max_deg']:.2f} deg")
     for key, check in m["ads33"].items():
         typer.echo(f"  ADS-33 {key:15s} {check['value']:.4f} (limit {check['limit']:g}): {'met' if check['met'] else 'NOT met'}")
-    typer.echo(f"wrote     {folder}/ (maneuver.csv, metrics.json, maneuver.png, config.yaml)")
+    typer.echo(f"wrote     {final_place(folder)}/ (maneuver.csv, metrics.json, maneuver.png, config.yaml)")
     if flight.stopped or flight.saturation:
         held = sorted({c for _, c in flight.saturation})
         first = {c: next(t for t, cc in flight.saturation if cc == c) for c in held}
@@ -612,7 +680,7 @@ def fly(
         sys.stderr.write("\n")
     summary = result.summary()
     T = result.telemetry
-    write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+    write_text_atomic(folder / "summary.json", json_text(summary) + "\n")
     write_tum(folder / "true.tum", T["t"], [Pose2(x, y, p) for x, y, p in zip(T["x"], T["y"], T["psi"])])
     write_tum(folder / "estimated.tum", result.slam_t, [Pose2(*p) for p in result.slam_estimated])
     write_csv(folder / "telemetry.csv", T)
@@ -642,7 +710,7 @@ def fly(
     if "slam_graph" in s:
         _echo_graph(s["slam_graph"])
     typer.echo(f"time      {s['wall_time_s']:.1f} s wall, {s['real_time_factor']:.1f} x real time; {share}")
-    typer.echo(f"wrote     {folder}/ ({', '.join(written)})")
+    typer.echo(f"wrote     {final_place(folder)}/ ({', '.join(written)})")
     if s["outcome"] not in ("reached", "unreachable"):
         raise typer.Exit(1)
 
@@ -702,7 +770,8 @@ def campaign(
         sys.stderr.flush()
 
     try:
-        records = run_campaign(spec, out, engine, workers, address, progress)
+        records = run_campaign(spec, out, engine, workers, address, progress,
+                               warn=lambda text: typer.secho(f"warning   {text}", fg=typer.colors.YELLOW, err=True))
     except CampaignError as error:
         _fail(str(error))
     except KeyboardInterrupt:
@@ -744,7 +813,7 @@ def bench(
         except ValueError as error:
             _fail(str(error))
         typer.echo(benchmarks.format_table(result))
-    text = json.dumps(result, indent=2)
+    text = json_text(result)
     if json_path is not None:
         write_text_atomic(json_path, text + "\n")
         typer.echo(f"wrote {json_path}")

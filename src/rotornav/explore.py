@@ -62,8 +62,11 @@ class Exploration:
         }
 
 
-def grid_from_world(world, settings: Settings, hits: int = 5) -> OccupancyGrid:
-    """A grid that knows the whole map: ``hits`` hits in every cell a wall crosses."""
+def grid_from_world(world, settings: Settings, hits: int | None = None) -> OccupancyGrid:
+    """A grid that knows the whole map: ``hits`` hits in every cell a wall crosses; by
+    default more than any of the planner's filters of sparse hits asks (4 x obstacle_hits,
+    its last try), so that no known wall is filtered away as a stray return."""
+    hits = hits if hits is not None else 4 * settings.planner.obstacle_hits + 1
     grid = OccupancyGrid(settings.grid)
     step = 0.5 * grid.cell_m
     for x0, y0, x1, y1 in world.segments:

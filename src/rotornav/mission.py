@@ -118,10 +118,13 @@ class Mission:
         return self.finish()
 
     def seed_map(self) -> None:
-        """The known start pose seeds the map, with the scans taken at rest before take-off."""
+        """The known start pose seeds the map, with the scans taken at rest before take-off
+        (none when the first scan saw nothing: then the first scan that sees seeds it)."""
         slam, sim = self.parts.slam, self.parts.simulator
         with self.record.timed("slam"):
             slam.integrate(sim.scan(), self.start)
+            if slam.grid.empty:
+                return  # a blind start (a blackout at t = 0): the first scan with returns will seed the map
             for _ in range(self.settings.mission.preflight_scans):
                 slam.add_seed_scan(sim.scan())
 

@@ -1,4 +1,5 @@
-"""ROS 1 bags, ROS 2 bags and MCAP files with sensor_msgs/LaserScan, through `rosbags` (extra `bags`)."""
+"""ROS 1 bags, ROS 2 bags and MCAP files with sensor_msgs/LaserScan, read and written
+through `rosbags` (extra `bags`)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rotornav.io.laser_log import LaserLog, LogFileError, LogRecord, stamps_usable
+from rotornav.io.laser_log import MAX_RANGE_M, LaserLog, LogFileError, LogRecord, refuse_unusable, stamps_usable
 from rotornav.sensors.laser import LaserScan
 
 LASER_TYPES = ("sensor_msgs/msg/LaserScan", "sensor_msgs/LaserScan")
@@ -41,8 +42,9 @@ def read_bag(path: str | Path, topic: str | None = None) -> LaserLog:
             for conn, _, raw in reader.messages(connections=conns):
                 msg = reader.deserialize(raw, conn.msgtype)
                 stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-                scan = LaserScan(np.asarray(msg.ranges, dtype=np.float64), float(msg.angle_min),
-                                 float(msg.angle_increment), float(msg.range_min), float(msg.range_max), stamp)
+                # A range limit past any laser's reach is garbage: readings beyond MAX_RANGE_M are no return.
+                scan = LaserScan(np.asarray(msg.ranges, dtype=np.float64), float(msg.angle_min), float(msg.angle_increment),
+                                 float(msg.range_min), min(float(msg.range_max), MAX_RANGE_M), stamp)
                 records.append(LogRecord(scan))
     except LogFileError:
         raise
@@ -50,5 +52,30 @@ def read_bag(path: str | Path, topic: str | None = None) -> LaserLog:
         raise LogFileError(f"{path}: cannot read bag ({type(error).__name__}: {error})") from None
     if not records:
         raise LogFileError(f"{path}: topic {chosen} has no messages")
+    refuse_unusable(path, records)
     stamps = np.array([r.scan.stamp for r in records])
     return LaserLog(path, records, skipped, stamps_usable(stamps))
+
+
+def write_bag(path: str | Path, scans: list[LaserScan], topic: str = "/scan", storage: str = "sqlite3") -> Path:
+    """The scans as sensor_msgs/LaserScan on ``topic`` in a ROS 2 bag folder (``storage``
+    sqlite3 or mcap), as a driver writes them: a beam with no return reads 0."""
+    try:
+        from rosbags.rosbag2 import StoragePlugin, Writer
+        from rosbags.typesys import Stores, get_typestore
+    except ImportError:
+        raise LogFileError(f"{path}: writing ROS bags needs the 'bags' extra: pip install 'rotornav[bags]'") from None
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    msg_type = store.types["sensor_msgs/msg/LaserScan"]
+    header, stamp = store.types["std_msgs/msg/Header"], store.types["builtin_interfaces/msg/Time"]
+    plugin = {"sqlite3": StoragePlugin.SQLITE3, "mcap": StoragePlugin.MCAP}[storage]
+    with Writer(Path(path), version=8, storage_plugin=plugin) as writer:
+        conn = writer.add_connection(topic, msg_type.__msgtype__, typestore=store)
+        for scan in scans:
+            sec, nsec = int(scan.stamp), int(round((scan.stamp % 1) * 1e9))
+            ranges = np.where(scan.valid, scan.ranges, 0.0).astype(np.float32)
+            end = scan.angle_min + scan.angle_increment * (len(ranges) - 1)
+            msg = msg_type(header(stamp(sec, nsec), "laser"), scan.angle_min, end, scan.angle_increment, 0.0, 0.025,
+                           scan.range_min, scan.range_max, ranges, np.zeros(0, dtype=np.float32))
+            writer.write(conn, sec * 10**9 + nsec, store.serialize_cdr(msg, msg_type.__msgtype__))
+    return Path(path)

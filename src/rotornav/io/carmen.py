@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import gzip
 import math
+import zlib
 from collections import Counter
 from pathlib import Path
 
@@ -22,8 +23,12 @@ import numpy as np
 
 from rotornav.files import write_text_atomic
 from rotornav.geometry import Pose2
-from rotornav.io.laser_log import LaserLog, LogFileError, LogRecord, stamps_usable
+from rotornav.io.laser_log import MAX_RANGE_M, LaserLog, LogFileError, LogRecord, refuse_unusable, stamps_usable
 from rotornav.sensors.laser import LaserScan
+
+
+MAX_BEAMS = 100_000  # no planar laser has more; a larger count is a corrupt line
+MAX_COORDINATE_M = 1e6  # a reference pose farther out than this is garbage, not a building
 
 
 def flaser_angles(n: int) -> tuple[float, float]:
@@ -40,14 +45,45 @@ def _floats(tokens: list[str], where: str, what: str) -> list[float]:
         raise LogFileError(f"{where}: {what} holds a non-number: {' '.join(tokens)[:80]}") from None
 
 
+def _finite(tokens: list[str], where: str, what: str, limit: float = math.inf) -> list[float]:
+    """Numbers that must be finite (a pose, a stamp, an angle) and within +-``limit``."""
+    values = _floats(tokens, where, what)
+    if not all(math.isfinite(v) and abs(v) <= limit for v in values):
+        bound = "finite" if limit == math.inf else f"finite and within {limit:g}"
+        raise LogFileError(f"{where}: {what} must be {bound}, got {' '.join(tokens)[:80]}")
+    return values
+
+
+def _ranges(tokens: list[str], where: str, what: str) -> np.ndarray:
+    """A scan's readings; NaN, inf, zero, negative and beyond MAX_RANGE_M are no return (inf)."""
+    r = np.array(_floats(tokens, where, what))
+    with np.errstate(invalid="ignore"):
+        return np.where((r > 0) & (r <= MAX_RANGE_M), r, np.inf)
+
+
+def _count(token: str, where: str, what: str) -> int:
+    try:
+        n = int(token)
+    except ValueError:
+        raise LogFileError(f"{where}: {what} must be a whole number, got {token[:20]!r}") from None
+    if not 0 <= n <= MAX_BEAMS:
+        raise LogFileError(f"{where}: {what} must lie in 0 to {MAX_BEAMS}, got {n}")
+    return n
+
+
 def read_carmen(path: str | Path, range_max_m: float | None = None) -> LaserLog:
     """Reads the laser messages of a CARMEN log.
 
     ``range_max_m`` None finds the no-return marker: a largest reading repeated in at
     least 5 % of the scans (50 m or 81.91 m on SICK logs) marks no return, and the limit is
-    set just below it.
+    set just below it. Readings that are not a positive number up to MAX_RANGE_M are no
+    return. Raises LogFileError naming the file (and line) for anything it cannot take: a
+    corrupt gzip, a field count that disagrees with the beam count, a pose that is not a
+    finite number, or a log with no usable reading.
     """
     path = Path(path)
+    if range_max_m is not None and not (0 < range_max_m <= MAX_RANGE_M):
+        raise ValueError(f"the range limit must be a positive number of metres up to {MAX_RANGE_M:g}, got {range_max_m}")
     opener = gzip.open if path.suffix == ".gz" else open
     raw: list[tuple[np.ndarray, float, float, float, Pose2, int]] = []  # ranges, amin, inc, stamp, ref, line
     skipped: Counter = Counter()
@@ -64,32 +100,39 @@ def read_carmen(path: str | Path, range_max_m: float | None = None) -> LaserLog:
                     raw.append(_robotlaser(tokens, where, number))
                 else:
                     skipped[kind] += 1
-    except OSError as error:
-        raise LogFileError(f"{path}: cannot read log ({error})") from None
+    except (OSError, EOFError, zlib.error) as error:  # a corrupt or cut gzip too
+        raise LogFileError(f"{path}: cannot read log ({type(error).__name__}: {error})") from None
     if not raw:
         raise LogFileError(f"{path}: no laser message (FLASER or ROBOTLASER1) in this log")
     if range_max_m is None:
-        maxima = Counter(round(float(r.max()), 3) for r, *_ in raw)
+        maxima = Counter(round(float(r[np.isfinite(r)].max()), 3) for r, *_ in raw if np.isfinite(r).any())
+        if not maxima:
+            raise LogFileError(f"{path}: no usable reading: every range is NaN, inf, zero, negative or beyond {MAX_RANGE_M:g} m")
         value, count = maxima.most_common(1)[0]
         range_max_m = value - 0.005 if count >= 0.05 * len(raw) else max(maxima)
+        if range_max_m <= 0:
+            raise LogFileError(f"{path}: no usable reading: every return reads {value} m, the no-return marker")
     stamps = np.array([s for _, _, _, s, _, _ in raw])
     usable = stamps_usable(stamps)
     records = []
     for k, (ranges, amin, inc, stamp, ref, _) in enumerate(raw):
         records.append(LogRecord(LaserScan(ranges, amin, inc, 0.0, range_max_m, stamp if usable else float(k)), ref))
+    refuse_unusable(path, records)  # all at the no-return marker, say
     return LaserLog(path, records, skipped, usable)
 
 
 def _flaser(tokens: list[str], where: str, number: int):
-    try:
-        n = int(tokens[1])
-    except (IndexError, ValueError):
-        raise LogFileError(f"{where}: FLASER needs a beam count after the name") from None
-    if n < 2 or len(tokens) < 2 + n + 9:
-        raise LogFileError(f"{where}: FLASER with {n} beams needs {2 + n + 9} fields, found {len(tokens)}")
-    ranges = np.array(_floats(tokens[2 : 2 + n], where, "FLASER ranges"))
-    x, y, theta = _floats(tokens[2 + n : 5 + n], where, "FLASER pose")
-    stamp = _floats([tokens[-1]], where, "FLASER logger timestamp")[0]
+    # FLASER n r1..rn x y theta odom_x odom_y odom_theta ipc_timestamp ipc_hostname logger_timestamp
+    if len(tokens) < 2:
+        raise LogFileError(f"{where}: FLASER needs a beam count after the name")
+    n = _count(tokens[1], where, "FLASER beam count")
+    if n < 2 or len(tokens) != 2 + n + 9:
+        raise LogFileError(f"{where}: FLASER with {n} beams needs {2 + n + 9} fields, found {len(tokens)} "
+                           "(at least 2 beams; a beam count that disagrees with the readings is refused)")
+    ranges = _ranges(tokens[2 : 2 + n], where, "FLASER ranges")
+    x, y = _finite(tokens[2 + n : 4 + n], where, "FLASER pose", MAX_COORDINATE_M)
+    theta = _finite([tokens[4 + n]], where, "FLASER heading")[0]
+    stamp = _finite([tokens[-1]], where, "FLASER logger timestamp")[0]
     amin, inc = flaser_angles(n)
     return ranges, amin, inc, stamp, Pose2(x, y, theta), number
 
@@ -97,19 +140,24 @@ def _flaser(tokens: list[str], where: str, number: int):
 def _robotlaser(tokens: list[str], where: str, number: int):
     # ROBOTLASER1 type start fov res max_range accuracy remission_mode n r1..rn m rem1..remm
     #   laser_x laser_y laser_theta robot_x robot_y robot_theta tv rv fwd side turn ts host logger_ts
-    try:
-        start = float(tokens[2])
-        n = int(tokens[8])
-        m = int(tokens[9 + n])
-    except (IndexError, ValueError):
-        raise LogFileError(f"{where}: ROBOTLASER1 header fields are malformed") from None
+    if len(tokens) < 10:
+        raise LogFileError(f"{where}: ROBOTLASER1 header fields are missing ({len(tokens)} fields)")
+    n = _count(tokens[8], where, "ROBOTLASER1 beam count")
+    if len(tokens) < 10 + n:
+        raise LogFileError(f"{where}: ROBOTLASER1 with {n} beams needs at least {10 + n} fields, found {len(tokens)}")
+    m = _count(tokens[9 + n], where, "ROBOTLASER1 remission count")
     base = 10 + n + m
-    if n < 2 or len(tokens) < base + 14:
-        raise LogFileError(f"{where}: ROBOTLASER1 with {n} beams and {m} remissions needs {base + 14} fields, found {len(tokens)}")
-    ranges = np.array(_floats(tokens[9 : 9 + n], where, "ROBOTLASER1 ranges"))
-    lx, ly, lt = _floats(tokens[base : base + 3], where, "ROBOTLASER1 laser pose")
-    stamp = _floats([tokens[-1]], where, "ROBOTLASER1 logger timestamp")[0]
-    resolution = _floats([tokens[4]], where, "ROBOTLASER1 angular resolution")[0]
+    if n < 2 or len(tokens) != base + 14:
+        raise LogFileError(f"{where}: ROBOTLASER1 with {n} beams and {m} remissions needs {base + 14} fields, found {len(tokens)} "
+                           "(at least 2 beams)")
+    start, resolution = _finite([tokens[2], tokens[4]], where, "ROBOTLASER1 start angle and angular resolution", 2 * math.pi)
+    if resolution == 0 or abs(resolution) * (n - 1) > 2 * math.pi + 1e-6:
+        raise LogFileError(f"{where}: ROBOTLASER1 angular resolution must be non-zero and span at most 360 deg "
+                           f"over {n} beams, got {resolution}")
+    ranges = _ranges(tokens[9 : 9 + n], where, "ROBOTLASER1 ranges")
+    lx, ly = _finite(tokens[base : base + 2], where, "ROBOTLASER1 laser pose", MAX_COORDINATE_M)
+    lt = _finite([tokens[base + 2]], where, "ROBOTLASER1 laser heading")[0]
+    stamp = _finite([tokens[-1]], where, "ROBOTLASER1 logger timestamp")[0]
     return ranges, start, resolution, stamp, Pose2(lx, ly, lt), number
 
 

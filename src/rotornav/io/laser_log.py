@@ -3,6 +3,7 @@ interface (``len``, ``[i]``), and the error its readers raise."""
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -45,6 +46,17 @@ class LaserLog:
         return bool(self.records) and all(r.reference is not None for r in self.records)
 
 
+MAX_RANGE_M = 1000.0  # no planar laser reads farther: a larger reading (or limit) is garbage, read as no return
+
+
+def refuse_unusable(path: Path, records: list[LogRecord]) -> None:
+    """Raises LogFileError when no scan of ``records`` holds a single usable reading."""
+    if not any(r.scan.valid.any() for r in records):
+        limit = records[0].scan.range_max if records else math.nan
+        raise LogFileError(f"{path}: no usable reading: every range is NaN, inf, zero, negative, "
+                           f"or beyond the range limit ({limit:g} m) or {MAX_RANGE_M:g} m")
+
+
 def stamps_usable(stamps) -> bool:
     """True when at least 95 % of the steps between stamps are positive: logs printed with
     few digits repeat their times, and then the times say nothing about the motion."""
@@ -54,4 +66,4 @@ def stamps_usable(stamps) -> bool:
     return bool(len(steps) == 0 or np.mean(steps > 0) >= 0.95)
 
 
-__all__ = ["LaserLog", "LogFileError", "LogRecord", "stamps_usable"]
+__all__ = ["MAX_RANGE_M", "LaserLog", "LogFileError", "LogRecord", "refuse_unusable", "stamps_usable"]

@@ -39,71 +39,49 @@ class MapImage:
     source: Path
 
 
-def read_pgm(path: str | Path) -> np.ndarray:
-    """Reads a binary (P5) or plain (P2) PGM into a 2D array, row 0 at the top."""
+MAX_PIXELS = 50_000_000  # a 350 m square at 5 cm: larger is not a building's map (and would take GBs)
+# Full scale of each Pillow mode read as grey: 8-bit, 16-bit (PNG, and PGM scaled to it by Pillow), colour.
+_FULL_SCALE = {"L": 255, "LA": 255, "RGB": 255, "RGBA": 255, "I;16": 65535, "I;16B": 65535, "I;16L": 65535, "I": 65535}
+
+
+def read_image(path: str | Path) -> np.ndarray:
+    """A map image (PGM P2/P5 or PNG, 8 or 16 bits, grey or colour; Pillow decodes it) as
+    grey values from 0 (black) to 1 (white), row 0 at the top. Colour channels are averaged,
+    as map_server does; alpha is ignored."""
+    from PIL import Image
+
     path = Path(path)
     try:
-        data = path.read_bytes()
-    except OSError as error:
-        raise MapFileError(f"{path}: cannot read image ({error.strerror})") from None
-    tokens: list[bytes] = []
-    pos = 0
-    # Header: magic, width, height, maxval, separated by whitespace, '#' comments allowed.
-    while len(tokens) < 4:
-        while pos < len(data) and data[pos : pos + 1].isspace():
-            pos += 1
-        if pos < len(data) and data[pos : pos + 1] == b"#":
-            while pos < len(data) and data[pos : pos + 1] not in (b"\n", b"\r"):
-                pos += 1
-            continue
-        start = pos
-        while pos < len(data) and not data[pos : pos + 1].isspace() and data[pos : pos + 1] != b"#":
-            pos += 1
-        if start == pos:
-            raise MapFileError(f"{path}: PGM header ends early (expected magic, width, height, maxval)")
-        tokens.append(data[start:pos])
-    magic = tokens[0]
-    if magic not in (b"P5", b"P2"):
-        raise MapFileError(f"{path}: not a PGM image (magic {magic[:8]!r}, expected P5 or P2)")
-    try:
-        width, height, maxval = (int(t) for t in tokens[1:4])
-    except ValueError:
-        raise MapFileError(f"{path}: PGM header has a non-integer size or maxval: {b' '.join(tokens[1:4])!r}") from None
-    if width <= 0 or height <= 0 or not 0 < maxval < 65536:
-        raise MapFileError(f"{path}: PGM header gives width {width}, height {height}, maxval {maxval}")
-    if magic == b"P2":
-        values = np.array(data[pos:].split(), dtype=np.int64)
-        if values.size != width * height:
-            raise MapFileError(f"{path}: PGM says {width} x {height} = {width * height} pixels, file holds {values.size}")
-        return values.reshape(height, width)
-    pos += 1  # the single whitespace byte after maxval
-    dtype = np.dtype(">u2") if maxval > 255 else np.dtype(np.uint8)
-    expected = width * height * dtype.itemsize
-    body = data[pos:]
-    if len(body) != expected:
-        raise MapFileError(
-            f"{path}: PGM says {width} x {height} pixels ({expected} bytes), file holds {len(body)} bytes of pixels"
-        )
-    return np.frombuffer(body, dtype=dtype).reshape(height, width).astype(np.int64)
-
-
-def read_image(path: Path) -> tuple[np.ndarray, int]:
-    """A grey image (row 0 at the top) and its maximum value; colour channels are averaged."""
-    if path.suffix.lower() in (".pgm", ".pnm"):
-        pixels = read_pgm(path)
-        return pixels, 65535 if pixels.max(initial=0) > 255 else 255
-    try:
-        from PIL import Image
-
         with Image.open(path) as im:
-            pixels = np.asarray(im)
+            if im.width * im.height > MAX_PIXELS:
+                raise MapFileError(f"{path}: image of {im.width} x {im.height} pixels is too large (at most {MAX_PIXELS:,})")
+            im.load()
+            if im.mode not in _FULL_SCALE:
+                im = im.convert("RGB")  # palette, bilevel, CMYK...: as the colours they show
+            full, pixels = _FULL_SCALE[im.mode], np.asarray(im)
     except FileNotFoundError:
         raise MapFileError(f"{path}: image file not found") from None
-    except OSError as error:
-        raise MapFileError(f"{path}: cannot read image ({error})") from None
+    except MapFileError:
+        raise
+    except (OSError, ValueError, SyntaxError, EOFError, MemoryError, Image.DecompressionBombError) as error:
+        # Pillow's decoders raise these for a corrupt or cut file (SyntaxError for a bad PGM header,
+        # MemoryError for a chunk whose length field claims gigabytes).
+        raise MapFileError(f"{path}: cannot decode image ({type(error).__name__}: {error})") from None
+    if pixels.size == 0:
+        raise MapFileError(f"{path}: image has no pixels")
     if pixels.ndim == 3:
-        pixels = pixels[..., :3].mean(axis=2)  # map_server averages the colour channels
-    return pixels.astype(np.float64), 255
+        pixels = pixels[..., :3].mean(axis=2) if pixels.shape[2] >= 3 else pixels[..., 0]
+    if pixels.max() > full:
+        raise MapFileError(f"{path}: pixel values up to {pixels.max()} exceed the {full} of a {im.mode} image")
+    return pixels.astype(np.float64) / full
+
+
+def _number(meta: dict, key: str, where: Path, default=None) -> float:
+    """A YAML value that must be a number (a bool is not one: ``resolution: true`` is refused)."""
+    value = meta.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise MapFileError(f"{where}: {key} must be a number, got {value!r}")
+    return float(value)
 
 
 def read_map(yaml_path: str | Path) -> MapImage:
@@ -113,6 +91,8 @@ def read_map(yaml_path: str | Path) -> MapImage:
         meta = yaml.safe_load(yaml_path.read_text())
     except OSError as error:
         raise MapFileError(f"{yaml_path}: cannot read map description ({error.strerror})") from None
+    except UnicodeDecodeError:
+        raise MapFileError(f"{yaml_path}: not a text file (a map description is YAML)") from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f"{yaml_path}:{mark.line + 1}" if mark is not None else str(yaml_path)
@@ -122,42 +102,41 @@ def read_map(yaml_path: str | Path) -> MapImage:
     missing = [k for k in ("image", "resolution", "origin") if k not in meta]
     if missing:
         raise MapFileError(f"{yaml_path}: missing key(s) {', '.join(missing)} (map_server needs image, resolution, origin)")
-    try:
-        resolution = float(meta["resolution"])
-    except (TypeError, ValueError):
-        raise MapFileError(f"{yaml_path}: resolution must be a number, got {meta['resolution']!r}") from None
+    resolution = _number(meta, "resolution", yaml_path)
     if not (resolution > 0 and math.isfinite(resolution)):
         raise MapFileError(f"{yaml_path}: resolution must be a positive number of metres per pixel, got {resolution}")
     origin = meta["origin"]
     if not (isinstance(origin, (list, tuple)) and len(origin) in (2, 3)):
         raise MapFileError(f"{yaml_path}: origin must be [x, y, yaw], got {origin!r}")
-    try:
-        ox, oy = float(origin[0]), float(origin[1])
-        oyaw = float(origin[2]) if len(origin) == 3 else 0.0
-    except (TypeError, ValueError):
-        raise MapFileError(f"{yaml_path}: origin must hold numbers, got {origin!r}") from None
+    ox, oy, oyaw = (_number(dict(enumerate(origin)), i, yaml_path, 0.0) for i in range(3))
+    if not all(math.isfinite(v) for v in (ox, oy, oyaw)):
+        raise MapFileError(f"{yaml_path}: origin must hold finite numbers, got {origin!r}")
     negate = meta.get("negate", 0)
-    if negate not in (0, 1, True, False):
+    if negate not in (0, 1) or isinstance(negate, float):
         raise MapFileError(f"{yaml_path}: negate must be 0 or 1, got {negate!r}")
-    try:
-        occupied_thresh = float(meta.get("occupied_thresh", 0.65))
-    except (TypeError, ValueError):
-        raise MapFileError(f"{yaml_path}: occupied_thresh must be a number, got {meta.get('occupied_thresh')!r}") from None
+    occupied_thresh = _number(meta, "occupied_thresh", yaml_path, 0.65)
     if not 0.0 <= occupied_thresh <= 1.0:
         raise MapFileError(f"{yaml_path}: occupied_thresh must lie in [0, 1], got {occupied_thresh}")
-    image_path = Path(str(meta["image"]))
+    if not isinstance(meta["image"], str) or not meta["image"]:
+        raise MapFileError(f"{yaml_path}: image must be a file name, got {meta['image']!r}")
+    image_path = Path(meta["image"])
     if not image_path.is_absolute():
         image_path = yaml_path.parent / image_path
-    if not image_path.exists():
+    if not image_path.is_file():
         raise MapFileError(f"{yaml_path}: image {image_path} does not exist")
-    pixels, maxval = read_image(image_path)
+    value = read_image(image_path)
     mode = meta.get("mode", "trinary")
+    if mode not in ("trinary", "scale", "raw"):
+        raise MapFileError(f"{yaml_path}: mode must be trinary, scale or raw, got {mode!r}")
     if mode == "raw":
-        occupied_top = pixels >= occupied_thresh * 100.0  # raw values are occupancy percentages
+        occupied_top = value * 255.0 >= occupied_thresh * 100.0  # raw values are occupancy percentages
     else:
-        value = pixels / maxval
         p = value if negate else 1.0 - value  # probability of occupancy, as map_server reads it
         occupied_top = p > occupied_thresh
+    if not occupied_top.any():
+        raise MapFileError(f"{yaml_path}: no pixel of {image_path.name} is occupied (occupied_thresh {occupied_thresh}): a map without walls")
+    if occupied_top.all():
+        raise MapFileError(f"{yaml_path}: every pixel of {image_path.name} is occupied: a map without free space")
     return MapImage(np.ascontiguousarray(occupied_top[::-1]), resolution, ox, oy, oyaw, yaml_path)
 
 

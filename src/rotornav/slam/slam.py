@@ -133,15 +133,16 @@ class Slam:
     def match(self, scan: LaserScan, guess: Pose2, max_shift_m: float | None = None, guess_cov=None) -> ScanMatch:
         """Algorithm 1: ``scan`` matched against the map from ``guess``; the map is not
         changed. On an empty map there is nothing to match: the scan will seed it at the
-        guess (the known start pose). With ``max_shift_m``, a match that moves the pose
-        farther than that from the guess is no match (an innovation gate, for guesses known
-        to be good: a predicted pose). With ``guess_cov`` (the guess's 2 x 2 position
+        guess (the known start pose), if it holds matcher.min_points returns. With
+        ``max_shift_m``, a match that moves the pose farther than that from the guess is no
+        match (an innovation gate, for guesses known to be good: a predicted pose). With ``guess_cov`` (the guess's 2 x 2 position
         covariance, m^2, from a caller that predicts it, such as the mission's onboard model),
         the guess is a prior of the match (ScanMatcher.match): where the scan cannot tell
         positions apart, the guess decides."""
         t0 = time.perf_counter()
-        if self.grid.empty:
-            return ScanMatch(guess, None, True, time.perf_counter() - t0)
+        if self.grid.empty:  # the scan seeds the map, unless it saw too little to (a blackout): no match then
+            seeds = int(scan.valid.sum()) >= self.settings.matcher.min_points
+            return ScanMatch(guess, None, seeds, time.perf_counter() - t0)
         result = self.matcher.match(scan, guess, self.grid, guess_cov)
         good = self._good(result) and (
             max_shift_m is None or math.hypot(result.pose.x - guess.x, result.pose.y - guess.y) <= max_shift_m)

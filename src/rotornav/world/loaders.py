@@ -10,10 +10,8 @@ from rotornav import _core
 from rotornav.geometry import GridFrame
 from rotornav.world.contours import place_pixels, straight_walls
 from rotornav.io.map_server import MapFileError, read_map, write_map
+from rotornav.world.movingai import read_movingai
 from rotornav.world.world import World
-
-MOVINGAI_PASSABLE = frozenset(".GS")  # open ground, open ground, swamp (passable, slower)
-
 
 def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Runs of True along each row of a 2D mask: (row, first col, last col + 1)."""
@@ -48,41 +46,6 @@ def walls_from_occupancy(
     k, r0, r1 = _runs(vertical)
     v = np.column_stack((k, r0, k, r1))
     return place_pixels(np.vstack((h, v)), resolution_m, origin_x, origin_y, origin_yaw)
-
-
-def read_movingai(path: str | Path) -> np.ndarray:
-    """Blocked cells of a Moving AI .map file, row 0 as in the file (the top)."""
-    path = Path(path)
-    try:
-        lines = path.read_text().replace("\r", "").split("\n")
-    except OSError as error:
-        raise MapFileError(f"{path}: cannot read map ({error.strerror})") from None
-    header: dict[str, str] = {}
-    i = 0
-    while i < len(lines) and lines[i].strip() != "map":
-        parts = lines[i].split()
-        if len(parts) == 2:
-            header[parts[0]] = parts[1]
-        elif parts:
-            raise MapFileError(f"{path}:{i + 1}: expected 'key value' in the header, got {lines[i]!r}")
-        i += 1
-    if i == len(lines):
-        raise MapFileError(f"{path}: no 'map' line: not a Moving AI map")
-    try:
-        height, width = int(header["height"]), int(header["width"])
-    except KeyError as key:
-        raise MapFileError(f"{path}: header lacks {key.args[0]}") from None
-    except ValueError:
-        raise MapFileError(f"{path}: height and width must be integers, got {header}") from None
-    rows = lines[i + 1 : i + 1 + height]
-    if len(rows) < height or any(len(r) != width for r in rows):
-        bad = next((j for j, r in enumerate(rows) if len(r) != width), len(rows))
-        raise MapFileError(
-            f"{path}:{i + 2 + bad}: map row {bad} has {len(rows[bad]) if bad < len(rows) else 0} cells, header says width {width}"
-        )
-    grid = np.frombuffer("".join(rows).encode("ascii", errors="replace"), dtype=np.uint8).reshape(height, width)
-    passable = np.isin(grid, np.frombuffer("".join(sorted(MOVINGAI_PASSABLE)).encode(), dtype=np.uint8))
-    return ~passable
 
 
 def load(path: str | Path, cell_m: float = 0.5, straighten_px: float | None = None) -> World:
