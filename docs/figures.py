@@ -46,8 +46,8 @@ SLAM_SIM = [sys.executable, str(ROOT / "benchmarks" / "slam_sim.py")]
 FIGURES = [
     Figures([[*ROTORNAV, "fly", "--out", "{out}"]], {"fly_office": "flight.png", "fly_office_errors": "errors.png"}),
     Figures([[*ROTORNAV, "world", "office", "--out", "{out}/office"],
-             [*ROTORNAV, "fly", "--world", "{out}/office/world.yaml", "--out", "{out}"]],
-            {"world_office": "office/world.png", "fly_office_map_file": "flight.png"}),
+             [*ROTORNAV, "fly", "--world", "{out}/office/world.yaml", "--out", "{out}/fly"]],
+            {"world_office": "office/world.png", "fly_office_map_file": "fly/flight.png"}),
     Figures([[*ROTORNAV, "plan", "--world", "dead-end", "--explore", "--out", "{out}"]], {"explore_dead_end": "explore.png"}),
     Figures([[*ROTORNAV, "maneuver", "slalom", "--out", "{out}"]], {"maneuver_slalom": "maneuver.png"}),
     Figures([[*ROTORNAV, "maneuver", "pirouette", "--wind", "0.2", "--command-noise", "0.02", "--seed", "0", "--out", "{out}"]],
@@ -62,9 +62,9 @@ FIGURES = [
     Figures([[*ROTORNAV, "slam", "{data}/mit-csail-corrected.log.gz", "--out", "{out}"]], {"slam_mit_csail": "map.png"},
             needs_data=True),
     Figures([[*ROTORNAV, "slam", "{data}/intel-corrected.log.gz", "--out", "{out}/slam"],
-             [*ROTORNAV, "world", "{data}/intel-corrected.log.gz", "--out", "{out}"]],
-            {"slam_intel": "slam/map.png", "world_intel": "world.png"},
-            check=[[*ROTORNAV, "world", "{data}/intel-corrected.log.gz", "--out", "{out}"]], needs_data=True),
+             [*ROTORNAV, "world", "{data}/intel-corrected.log.gz", "--out", "{out}/world"]],
+            {"slam_intel": "slam/map.png", "world_intel": "world/world.png"},
+            check=[[*ROTORNAV, "world", "{data}/intel-corrected.log.gz", "--out", "{out}/world"]], needs_data=True),
     Figures([[*ROTORNAV, "slam", f"{{data}}/{name}-corrected.log.gz", "--submaps", "30", "--out", f"{{out}}/{name}"]
              for name in ("intel", "aces", "mit-csail")],
             {"slam_intel_graph": "intel/map.png", "slam_aces_graph": "aces/map.png", "slam_mit_csail_graph": "mit-csail/map.png"},

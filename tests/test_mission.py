@@ -179,6 +179,48 @@ def test_a_gust_burst_ends_with_a_stated_outcome():
     assert wind[burst].std() > 3 * wind[~burst].std()  # the burst is in the outputs
 
 
+def _faulted(**faults):
+    settings = Settings()
+    for key, value in faults.items():
+        setattr(settings.mission, key, value)
+    return fly_mission(two_rooms(), Pose2(1.0, 1.0, 0.0), (7.0, 3.0), settings, seed=0)
+
+
+def test_a_laser_reading_garbage_is_ridden_out_and_never_mapped():
+    """Random ranges for 1.5 s mid-flight: no garbage scan passes as a match (their fit is
+    poor), the vehicle hovers and flies on, and the SLAM keeps its accuracy (within the mission
+    tests' 3 cm against the truth: garbage drawn into the map would spoil every later match)."""
+    r = _faulted(garbage_start_s=3.0, garbage_s=1.5)
+    T = r.telemetry
+    during = (T["t"] > 3.05) & (T["t"] < 4.45)
+    assert r.outcome == "reached", r.reason
+    assert np.all(T["slam_matched"][during] <= 0)
+    assert r.summary()["slam_position_rms_m"] <= 0.03
+
+
+def test_a_stuck_laser_is_told_by_its_repeats():
+    """The laser repeats one scan for 1.5 s while the vehicle flies on. Matched, each repeat
+    would pull the estimate back to where the scan was taken (the default office: 1.26 m RMS
+    that way); a repeat to the bit is a stuck sensor, so none is matched, and the SLAM holds."""
+    r = _faulted(stuck_start_s=3.0, stuck_s=1.5)
+    T = r.telemetry
+    during = (T["t"] > 3.25) & (T["t"] < 4.45)  # the first scan of the window is a real one
+    assert r.outcome == "reached", r.reason
+    assert np.all(T["slam_matched"][during] <= 0)
+    assert r.summary()["slam_position_rms_m"] <= 0.03
+
+
+def test_a_wind_step_and_long_garbage_end_with_stated_outcomes():
+    """A steady 1.5 m/s wind from t = 2 s, across the way: the flight ends in a stated outcome
+    (the wind is in the telemetry); garbage for 30 s: lost, saying since when."""
+    r = _faulted(wind_step_start_s=2.0, wind_step_mps=1.5, wind_step_deg=90.0)
+    assert r.outcome in OUTCOMES and r.reason
+    after = r.telemetry["t"] > 2.05
+    assert np.mean(r.telemetry["wind_y"][after]) == pytest.approx(1.5, abs=0.1)  # the step, gusts of 0.2 around it
+    r = _faulted(garbage_start_s=2.0, garbage_s=30.0, lost_after_s=3.0)
+    assert r.outcome == "lost" and "has not matched a scan for 3 s (since t = 1.8 s)" in r.reason  # the last match before it
+
+
 def test_bad_rates_are_refused():
     settings = Settings()
     settings.mission.slam_rate_hz = 3.0

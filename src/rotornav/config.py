@@ -389,6 +389,13 @@ class MissionSettings(_Settings):
     gust_burst_sigma_mps: float = Field(1.0, ge=0, le=20, description="... with this sigma per axis, m/s")
     blackout_start_s: float = Field(-1.0, description="fault: every laser beam drops out from this time, s; negative: none")
     blackout_s: float = Field(2.0, gt=0, le=600, description="... for this long, s")
+    garbage_start_s: float = Field(-1.0, description="fault: the laser reads random ranges from this time, s; negative: none")
+    garbage_s: float = Field(2.0, gt=0, le=600, description="... for this long, s")
+    stuck_start_s: float = Field(-1.0, description="fault: the laser repeats the scan it took at this time, s; negative: none")
+    stuck_s: float = Field(2.0, gt=0, le=600, description="... for this long, s")
+    wind_step_start_s: float = Field(-1.0, description="fault: a steady wind blows from this time on, s; negative: none")
+    wind_step_mps: float = Field(1.5, ge=0, le=20, description="... at this speed, m/s")
+    wind_step_deg: float = Field(90.0, ge=-360, le=360, description="... towards this heading (rotornav frame, from +x), deg")
 
 
 class Settings(_Settings):

@@ -50,6 +50,7 @@ class Simulator:
         self.laser = LaserRangeFinder(settings.laser)
         self.radius_m = settings.vehicle.radius_m
         self.t = 0.0
+        self._stuck: np.ndarray | None = None  # the ranges a stuck laser repeats
 
     @property
     def pose(self) -> Pose2:
@@ -57,11 +58,20 @@ class Simulator:
         p = position(self.state)
         return Pose2(float(p[0]), float(p[1]), heading(self.state))
 
+    def _fault(self, start_s: float, length_s: float = math.inf) -> bool:
+        """Whether a fault that begins at ``start_s`` (negative: never) is on now."""
+        return 0 <= start_s <= self.t < start_s + length_s
+
     def _wind(self) -> np.ndarray:
         m = self.settings.mission
-        if m.gust_burst_start_s >= 0 and m.gust_burst_start_s <= self.t < m.gust_burst_start_s + m.gust_burst_s:
-            return self.rng.normal(0.0, m.gust_burst_sigma_mps, 3)
-        return self.disturbances.wind(self.rng)
+        if self._fault(m.gust_burst_start_s, m.gust_burst_s):
+            wind = self.rng.normal(0.0, m.gust_burst_sigma_mps, 3)
+        else:
+            wind = self.disturbances.wind(self.rng)
+        if self._fault(m.wind_step_start_s):  # a steady wind on top of the gusts, from then on
+            a = math.radians(m.wind_step_deg)
+            wind = wind + m.wind_step_mps * np.array([math.cos(a), math.sin(a), 0.0])
+        return wind
 
     def step(self, command, dt_s: float) -> SimStep:
         """Flies ``command`` (rad) for ``dt_s``: noise, then the limiter, then the model (RK4
@@ -85,13 +95,21 @@ class Simulator:
         return SimStep(applied, wind, collision)
 
     def scan(self) -> LaserScan:
-        """A scan from the true pose (the laser kept level), or nothing during a blackout."""
+        """A scan from the true pose (the laser kept level); during a fault, nothing (a
+        blackout), random ranges (garbage) or the scan taken when it began (a stuck laser)."""
         scan = self.laser.scan(self.world, self.pose, self.rng, stamp=self.t)
         m = self.settings.mission
-        if m.blackout_start_s >= 0 and m.blackout_start_s <= self.t < m.blackout_start_s + m.blackout_s:
-            return LaserScan(np.full(len(scan.ranges), np.nan), scan.angle_min, scan.angle_increment,
-                             scan.range_min, scan.range_max, scan.stamp)
-        return scan
+        if self._fault(m.blackout_start_s, m.blackout_s):
+            ranges = np.full(len(scan.ranges), np.nan)
+        elif self._fault(m.garbage_start_s, m.garbage_s):
+            ranges = self.rng.uniform(scan.range_min, min(scan.range_max, 30.0), len(scan.ranges))
+        elif self._fault(m.stuck_start_s, m.stuck_s):
+            self._stuck = self._stuck if self._stuck is not None else scan.ranges
+            ranges = self._stuck
+        else:
+            self._stuck = None
+            return scan
+        return LaserScan(ranges, scan.angle_min, scan.angle_increment, scan.range_min, scan.range_max, scan.stamp)
 
     def inertial(self) -> dict[str, float]:
         """The stabiliser's own sensing (model frames): roll, pitch, body rates, body heave
