@@ -7,11 +7,15 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
 from rotornav.campaign import (Campaign, CampaignError, comparable, paired, read_results, run_campaign, summarize,
                                varied, wilson, write_summary)
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from kill_resume import alive, children  # noqa: E402  (the long run's process tools: one copy)
 
 # Tiny missions: the dead-end worlds flown for 3 s (a timeout each), about 0.2 s of wall time.
 TINY = {"mission.max_time_s": [3.0]}
@@ -153,31 +157,6 @@ def test_sigint_keeps_finished_results(tmp_path):
     assert len(again) == 40 and {r["id"] for r in kept} <= {r["id"] for r in again}
 
 
-def _children(pid: int) -> set[int]:
-    """Every process below ``pid`` (Linux's /proc: the children lists of its threads, down the tree)."""
-    from pathlib import Path
-
-    found, todo = set(), [pid]
-    while todo:
-        for task in Path(f"/proc/{todo.pop()}/task").glob("*"):
-            try:
-                kids = {int(c) for c in (task / "children").read_text().split()}
-            except OSError:
-                continue
-            todo += list(kids - found)
-            found |= kids
-    return found
-
-
-def _alive(pid: int) -> bool:
-    from pathlib import Path
-
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] != "Z"
-    except OSError:
-        return False
-
-
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="workers die with their parent through Linux's prctl")
 def test_kill_9_leaves_no_worker_and_the_resume_runs_each_mission_once(tmp_path):
     """The campaign killed with SIGKILL mid-run (twice, at different moments): within 5 s no
@@ -192,12 +171,12 @@ def test_kill_9_leaves_no_worker_and_the_resume_runs_each_mission_once(tmp_path)
         deadline = time.time() + 90
         while time.time() < deadline and (not results.exists() or len(read_results(results)) < at_least):
             time.sleep(0.05)
-        workers = _children(proc.pid)
+        workers = children(proc.pid)
         assert workers, "the campaign had no workers to kill"
         proc.kill()
         proc.wait(timeout=10)
         time.sleep(5)
-        assert not [w for w in workers if _alive(w)], "workers flew on after their campaign was killed"
+        assert not [w for w in workers if alive(w)], "workers flew on after their campaign was killed"
     assert len(read_results(results)) < 10
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
     assert done.returncode == 0, done.stderr
