@@ -302,7 +302,7 @@ def test_innovation_gate_rejects_a_match_far_from_the_guess():
     truth = Pose2(world.start.x + 0.3, world.start.y + 0.5, 1.2)
     guess = Pose2(truth.x + 0.15, truth.y, truth.psi)
     for gate, matched in ((None, True), (0.05, False)):
-        slam = Slam()
+        slam = Slam(SlamSettings(repeat_is_stuck=False))  # the noise-free laser repeats its scan of the truth
         slam.update(LASER.scan(world, truth), truth)  # the known start seeds the map
         hits = int(slam.grid.counts()[0].sum())
         e = slam.update(LASER.scan(world, truth), guess, max_shift_m=gate)
@@ -674,3 +674,18 @@ def test_scan_measurement_against_a_hand_computation():
     assert information == pytest.approx(np.diag([1000.0, 50000.0]), abs=1e-9)
     _, information = made(1e-4).scan_measurement(500.0)  # 1 / var = 10000 > 2000: the curvature stands
     assert information == pytest.approx(np.diag([2000.0, 50000.0]), abs=1e-9)
+
+
+def test_a_repeated_scan_is_a_stuck_laser_and_no_match():
+    """The same noisy scan twice: a live laser never gives that (its noise differs each time),
+    so the repeat is no match and stays out of the map; with repeat_is_stuck off it matches."""
+    world, rng = generate("office", 3), np.random.default_rng(0)
+    truth = Pose2(world.start.x + 0.3, world.start.y + 0.5, 1.2)
+    first, again = LASER.scan(world, truth, rng), LASER.scan(world, truth, rng)
+    for stuck, matched in ((True, False), (False, True)):
+        slam = Slam(SlamSettings(repeat_is_stuck=stuck))
+        slam.update(first, truth)
+        assert slam.update(again, truth).matched  # a fresh scan of the same place matches
+        hits = int(slam.grid.counts()[0].sum())
+        e = slam.update(again, truth)
+        assert e.matched is matched and (e.map_updated or int(slam.grid.counts()[0].sum()) == hits)

@@ -189,6 +189,7 @@ class SlamSettings(_Settings):
     anchor_rest_scans: bool = Field(False, description="true: the scans taken at rest at the start join the seeds matched again; false: they end the anchoring")
     restart_after: int = Field(0, ge=0, le=1000, description="recorded logs: after this many unmatched scans in a row a new map is started at the guess; 0: never")
     predict_max_scale: float = Field(1.5, gt=0, le=1000, description="the velocity guess moves on by the last step times the ratio of the times, at most this")
+    repeat_is_stuck: bool = Field(True, description="a scan equal to the last, to the bit, is a stuck laser's: no match (false for noise-free simulation)")
     matcher: MatcherSettings = Field(default_factory=MatcherSettings)
     graph: GraphSettings = Field(default_factory=GraphSettings)
 

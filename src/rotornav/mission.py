@@ -29,7 +29,7 @@ from rotornav.planning.planner import PathPlanner, Plan
 from rotornav.recorder import OUTCOMES, TELEMETRY_COLUMNS, TIMING_FIELDS, MissionResult, Recorder, Snapshot, explored_m2
 from rotornav.sim.simulator import Simulator, SimStep
 from rotornav.slam.global_slam import GlobalSlam
-from rotornav.slam.slam import ScanMatch, Slam
+from rotornav.slam.slam import Slam
 from rotornav.vehicle.model import Helicopter, position
 
 
@@ -89,7 +89,6 @@ class Mission:
         self.pending_turn: float | None = None       # a turn in hover to fly once the stop ends, rad
         self.recovering = False                      # SLAM lost the pose: hover until it matches again
         self.matches_in_row, self.last_match_t = 0, 0.0
-        self._last_ranges: np.ndarray | None = None  # the last scan's, to tell a stuck laser by
         self.replan_now, self.next_plan_t, self.last_plan_t = True, 0.0, 0.0
         self.replans = self.replans_blocked = self.hovers = 0
         self.outcome: str | None = None
@@ -195,12 +194,7 @@ class Mission:
         with self.record.timed("slam"):
             scan, guess, since = self.parts.simulator.scan(), est.pose, t - self.last_match_t
             gate = m.innovation_gate_m + m.innovation_gate_growth_mps * since if m.innovation_gate_m > 0 else None
-            # A live laser never repeats a scan to the bit (its noise alone tells two apart): a repeat is a stuck sensor.
-            stale = self._last_ranges is not None and np.array_equal(scan.ranges, self._last_ranges, equal_nan=True) \
-                and bool(scan.valid.any())
-            self._last_ranges = scan.ranges
-            match = ScanMatch(guess, None, False, 0.0) if stale else \
-                slam.match(scan, guess, gate, est.prior_cov() if kalman else self._random_walk_cov(since))
+            match = slam.match(scan, guess, gate, est.prior_cov() if kalman else self._random_walk_cov(since))
             pose = match.pose
             if kalman and match.good and match.result is not None:
                 # The match fused with the prediction is the estimate, and where the scan enters the map.

@@ -83,6 +83,7 @@ class Slam:
         self._seed_scans: list[tuple[LaserScan, LaserScan]] | None = None  # the seeds, as taken and as mapped
         self._since_seed: list[tuple[LaserScan, Pose2]] | None = None  # scans mapped after them, as mapped
         self._next_anchor = 0  # re-anchor when _since_seed holds this many
+        self._last_ranges: np.ndarray | None = None  # the last scan matched, to tell a stuck laser by
 
     @property
     def last(self) -> Estimate | None:
@@ -138,8 +139,15 @@ class Slam:
         match (an innovation gate, for guesses known to be good: a predicted pose). With ``guess_cov`` (the guess's 2 x 2 position
         covariance, m^2, from a caller that predicts it, such as the mission's onboard model),
         the guess is a prior of the match (ScanMatcher.match): where the scan cannot tell
-        positions apart, the guess decides."""
+        positions apart, the guess decides. A scan equal to the one before, to the bit, is
+        no match (``repeat_is_stuck``): a stuck laser repeats itself, a live one never does."""
         t0 = time.perf_counter()
+        # A live laser never repeats a scan to the bit (its noise alone tells two apart): a repeat is a stuck sensor.
+        stale = self.settings.repeat_is_stuck and self._last_ranges is not None and bool(scan.valid.any()) \
+            and np.array_equal(scan.ranges, self._last_ranges, equal_nan=True)
+        self._last_ranges = scan.ranges
+        if stale:
+            return ScanMatch(guess, None, False, time.perf_counter() - t0)
         if self.grid.empty:  # the scan seeds the map, unless it saw too little to (a blackout): no match then
             seeds = int(scan.valid.sum()) >= self.settings.matcher.min_points
             return ScanMatch(guess, None, seeds, time.perf_counter() - t0)
