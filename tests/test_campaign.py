@@ -53,6 +53,7 @@ def test_local_campaign_writes_results_and_summary(tmp_path):
     rows = summarize(records, varied(c))
     assert {r["parameter"] for r in rows} == {"world_seed", "seed", "mission.wind_sigma_mps"}
     assert all(r["runs"] == 4 for r in rows)
+    assert all(r["outcomes"] == "timeout 4" for r in rows)  # each value's outcomes counted (3 s flights: all time out)
     assert "mission.wind_sigma_mps" in (tmp_path / "summary.md").read_text()
     assert "Paired against the first value" in (tmp_path / "summary.md").read_text()
     # One worker gives the same missions as two.

@@ -435,7 +435,8 @@ def _value(record: dict, parameter: str):
 
 def summarize(records: list[dict], parameters: list[str]) -> list[dict]:
     """One row per value of each varied parameter: runs, success rate with its 95 % interval,
-    SLAM error and length ratio quantiles, real-time factor."""
+    SLAM error and length ratio quantiles, real-time factor, and the count of each outcome
+    (so a campaign over faults says what each fault led to)."""
     rows = []
     q = lambda v, p: float(np.percentile(v, p)) if len(v) else math.nan  # noqa: E731
     for parameter in parameters:
@@ -455,6 +456,7 @@ def summarize(records: list[dict], parameters: list[str]) -> list[dict]:
                 "slam_rms_median_m": q(slam, 50), "slam_rms_p90_m": q(slam, 90),
                 "length_ratio_median": q(ratio, 50), "length_ratio_p90": q(ratio, 90),
                 "real_time_factor_median": q(rtf, 50),
+                "outcomes": ", ".join(f"{k} {n}" for k, n in sorted(Counter(r["outcome"] for r in group).items())),
             })
     return rows
 
@@ -521,13 +523,13 @@ def write_summary(records: list[dict], campaign: Campaign, out: str | Path) -> d
     cols = {k: np.array([r[k] for r in rows], dtype=object) for k in rows[0]} if rows else {}
     paths = {"csv": write_csv(out / "summary.csv", cols)} if rows else {}
     lines = [f"# Campaign: {len(records)} missions", "",
-             "| parameter | value | runs | reached | success (95 % interval) | SLAM RMS median / p90 (cm) | length ratio median / p90 | RTF median |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| parameter | value | runs | reached | success (95 % interval) | SLAM RMS median / p90 (cm) | length ratio median / p90 | RTF median | outcomes |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in rows:
         lines.append(f"| {r['parameter']} | {r['value']} | {r['runs']} | {r['reached']} | {100 * r['success_rate']:.1f} % "
                      f"({100 * r['success_low']:.1f} to {100 * r['success_high']:.1f}) | {100 * r['slam_rms_median_m']:.2f} / "
                      f"{100 * r['slam_rms_p90_m']:.2f} | {r['length_ratio_median']:.3f} / {r['length_ratio_p90']:.3f} | "
-                     f"{r['real_time_factor_median']:.1f} |")
+                     f"{r['real_time_factor_median']:.1f} | {r['outcomes']} |")
     pairs = paired(records, campaign)
     if pairs:
         paths["paired"] = write_csv(out / "paired.csv", {k: np.array([r[k] for r in pairs], dtype=object) for k in pairs[0]})
