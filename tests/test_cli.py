@@ -118,6 +118,77 @@ def test_outputs_go_into_place_whole(tmp_path, monkeypatch):
     assert r.exit_code == 2 and "--out" in r.output
 
 
+def test_bad_endpoints_and_a_vehicle_that_cannot_hover_are_one_line_before_flying(tmp_path):
+    """The issue's cases: a NaN heading, a goal at infinity, a 100 kg vehicle (its trim does
+    not converge): each one line, exit 2, before anything is flown or written."""
+    heavy = tmp_path / "heavy.yaml"
+    heavy.write_text("vehicle:\n  mass_kg: 100\n")
+    for args, message in ((["--start", "2,2,nan"], "--start heading must be a finite number of degrees"),
+                          (["--goal", "inf,2"], "--goal must be finite x,y in metres"),
+                          (["--config", str(heavy)], "did not converge")):
+        r = runner.invoke(app, ["fly", *args, "--out", str(tmp_path / "o")])
+        assert r.exit_code == 2 and message in r.output and "Traceback" not in r.output, (args, r.output)
+        assert not (tmp_path / "o").exists()
+    r = runner.invoke(app, ["fly", "--out", str(heavy)])
+    assert r.exit_code == 2 and "exists and is not a folder" in r.output
+
+
+def test_a_heading_of_1e308_deg_is_a_heading(tmp_path):
+    """Wrapped (1e308 mod 360 = 88 deg, as math.remainder gives it), not a failure after the flight."""
+    r = runner.invoke(app, ["plan", "--world", "dead-end", "--start", "1.5,6.0", "--out", str(tmp_path / "p")])
+    assert r.exit_code == 0, r.output
+    from rotornav.cli import _endpoints
+    from rotornav.world import generate
+
+    w = generate("dead-end", 0)
+    start, _ = _endpoints(w, "1.5,6.0,1e308", None, 0.276, with_heading=True)
+    assert start.psi == pytest.approx(math.radians(math.remainder(1e308, 360.0)))
+
+
+def test_a_full_disk_is_one_line_and_keeps_what_was_written(tmp_path, monkeypatch):
+    """No space left after the first file: the error names the file and the disk's word for
+    it, exit 2; the files written before are kept in NAME.incomplete, the folder is not left
+    looking finished."""
+    import errno
+
+    import rotornav.files
+
+    real, calls = rotornav.files.write_bytes_atomic, []
+
+    def filling(path, data):
+        calls.append(path)
+        if len(calls) > 1:
+            raise OSError(errno.ENOSPC, "No space left on device", str(path))
+        return real(path, data)
+
+    monkeypatch.setattr(rotornav.files, "write_bytes_atomic", filling)
+    out = tmp_path / "w"
+    r = runner.invoke(app, ["world", "office", "--out", str(out)])
+    assert r.exit_code == 2 and "No space left on device" in r.output and "Traceback" not in r.output, r.output
+    assert not out.exists() and (tmp_path / "w.incomplete" / "world.pgm").exists()
+
+
+def test_a_killed_runs_half_written_folder_is_kept_marked(tmp_path):
+    """What a run killed with SIGKILL was writing (a hidden folder whose process is gone) is
+    found by the next run into the same place and kept as NAME.incomplete."""
+    orphan = tmp_path / ".w.writing-999999999"  # no such process
+    orphan.mkdir()
+    (orphan / ".rotornav-run").write_text("written by rotornav\n")
+    (orphan / "world.yaml").write_text("half a run")
+    assert runner.invoke(app, ["world", "office", "--out", str(tmp_path / "w")]).exit_code == 0
+    assert (tmp_path / "w.incomplete" / "world.yaml").read_text() == "half a run"
+    assert (tmp_path / "w" / "world.yaml").exists() and not orphan.exists()
+
+
+@pytest.mark.skipif(__import__("os").geteuid() == 0, reason="root writes anywhere: a read-only folder stops only other users")
+def test_a_read_only_out_is_refused_before_any_work(tmp_path):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    r = runner.invoke(app, ["world", "office", "--out", str(ro / "w")])
+    assert r.exit_code == 2 and "permission denied" in r.output
+
+
 def test_a_failure_is_one_line_and_debug_shows_the_traceback(tmp_path, monkeypatch):
     """An unforeseen exception inside a command is one line (exit 2) naming it, with what was
     written before it kept as NAME.incomplete; --debug lets the traceback through."""
@@ -224,6 +295,15 @@ def test_slam_bad_input(tmp_path):
                                    ("--map-resolution", "-1", "--map-resolution must be a positive number")):
         r = runner.invoke(app, ["slam", str(tmp_path / "odom.log"), option, value, "--out", str(tmp_path / "o")])
         assert r.exit_code == 2 and message in r.output and "Traceback" not in r.output, (option, value, r.output)
+    # Every reading 1.0 m (was "100 % matched"): the largest reading of every scan is the log's
+    # no-return marker, so nothing is left to match, and the log is refused; with the limit
+    # given, the repeats are a stuck laser's, and only the first scan counts.
+    ring = " ".join(["1.0"] * 181)
+    (tmp_path / "ring.log").write_text("".join(f"FLASER 181 {ring} {k} 0 0 {k} 0 0 {k} h {k}\n" for k in range(10)))
+    r = runner.invoke(app, ["slam", str(tmp_path / "ring.log"), "--out", str(tmp_path / "ring")])
+    assert r.exit_code == 2 and "no usable reading" in r.output, r.output
+    r = runner.invoke(app, ["slam", str(tmp_path / "ring.log"), "--range-max", "30", "--out", str(tmp_path / "ring")])
+    assert r.exit_code == 0 and "matched 1 (10.0 %)" in r.output, r.output
     simulated_carmen_log(tmp_path / "one.log", n=1)  # no pair of scans: the RPE is no number, and JSON says null
     r = runner.invoke(app, ["slam", str(tmp_path / "one.log"), "--out", str(tmp_path / "one")])
     assert r.exit_code == 0, r.output

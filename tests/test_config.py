@@ -38,6 +38,9 @@ def test_yaml_round_trip(tmp_path):
         ("laser:\n  range_min_m: 40\n", ["range_min_m (40.0) must be below range_max_m (30.0)"]),
         ("world:\n  kind: castle\n", ["world.kind", "castle", "office"]),
         ("laser:\n  rang_max_m: 3\n", ["laser.rang_max_m", "Extra inputs are not permitted"]),
+        # NaN and inf are never a setting: a NaN fault time used to mean the fault never happened.
+        ("mission:\n  blackout_start_s: .nan\n", ["mission.blackout_start_s", "finite number"]),
+        ("mission:\n  gust_burst_start_s: .inf\n", ["mission.gust_burst_start_s", "finite number"]),
     ],
 )
 def test_bad_values_name_setting_value_and_range(tmp_path, text, expect):
@@ -49,6 +52,13 @@ def test_bad_values_name_setting_value_and_range(tmp_path, text, expect):
     assert str(path) in message
     for part in expect:
         assert part in message
+
+
+def test_a_binary_settings_file_is_refused(tmp_path):
+    path = tmp_path / "ls.yaml"
+    path.write_bytes(bytes(range(256)) * 4)
+    with pytest.raises(ConfigError, match="ls.yaml: not a text file of YAML settings"):
+        load_settings(path)
 
 
 def test_broken_yaml_names_line(tmp_path):

@@ -64,6 +64,7 @@ def test_carmen_finds_the_no_return_marker(tmp_path):
         ("".join(flaser([-1.0] * 5, (0, 0, 0), k) for k in range(3)), "no usable reading"),
         ("".join(flaser([math.inf] * 5, (0, 0, 0), k) for k in range(3)), "no usable reading"),
         ("".join(flaser([1e300] * 5, (0, 0, 0), k) for k in range(3)), "no usable reading"),
+        ("".join(flaser([81.91] * 5, (0, 0, 0), k) for k in range(30)), "no usable reading"),  # all at the no-return marker
         (flaser([1.0] * 5, (math.nan, 0, 0), 1), "bad.log:1: FLASER pose must be finite"),
         (flaser([1.0] * 5, (0, math.inf, 0), 1), "bad.log:1: FLASER pose must be finite"),
         (flaser([1.0] * 5, (1e300, 0, 0), 1), "bad.log:1: FLASER pose must be finite and within 1e+06"),

@@ -221,6 +221,17 @@ def test_a_wind_step_and_long_garbage_end_with_stated_outcomes():
     assert r.outcome == "lost" and "has not matched a scan for 3 s (since t = 1.8 s)" in r.reason  # the last match before it
 
 
+def test_a_blackout_from_t_0_waits_for_the_first_scan_that_sees():
+    """Blind from the start for 1.5 s (was an internal error about add_seed_scan): the blind
+    scans seed nothing and match nothing, the first scan that sees seeds the map, and the
+    flight goes on to the goal."""
+    r = _faulted(blackout_start_s=0.0, blackout_s=1.5)
+    T = r.telemetry
+    assert r.outcome == "reached", r.reason
+    assert np.all(T["slam_matched"][T["t"] < 1.45] <= 0) and np.any(T["slam_matched"][T["t"] > 1.6] == 1)
+    assert r.summary()["slam_position_rms_m"] <= 0.03
+
+
 def test_bad_rates_are_refused():
     settings = Settings()
     settings.mission.slam_rate_hz = 3.0

@@ -51,6 +51,7 @@ def make_run_dir(out: str | Path | None, label: str, root: str | Path = "runs") 
             final = latest_root / f"{stamp}_{label}_{n}"
         _check_out(final)
     final.parent.mkdir(parents=True, exist_ok=True)
+    _keep_orphans(final)
     work = final.parent / f".{final.name}.writing-{os.getpid()}"
     if work.exists():
         shutil.rmtree(work)
@@ -58,6 +59,19 @@ def make_run_dir(out: str | Path | None, label: str, root: str | Path = "runs") 
     (work / MARKER).write_text("written by rotornav\n")
     _pending.append((work, final, latest_root))
     return work
+
+
+def _keep_orphans(final: Path) -> None:
+    """A folder a killed run was writing (its process is gone: kill -9, a power cut) is kept
+    as NAME.incomplete, as a failed run's is, instead of lying hidden beside NAME forever."""
+    for orphan in final.parent.glob(f".{final.name}.writing-*"):
+        pid = orphan.name.rsplit("-", 1)[-1]
+        if not pid.isdigit() or Path(f"/proc/{pid}").exists() or not (orphan / MARKER).exists():
+            continue  # still being written (or not one of ours)
+        kept = final.with_name(final.name + ".incomplete")
+        if kept.exists():
+            shutil.rmtree(kept)
+        os.replace(orphan, kept)
 
 
 def final_place(work: Path) -> Path:
