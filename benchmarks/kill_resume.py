@@ -3,7 +3,7 @@ results equal to an uninterrupted run, and no worker left flying 5 s after each 
 
     python benchmarks/kill_resume.py [--kills 20] [--seed 0] [--out DIR]
 
-The campaign: dead-end worlds 0..19 x noise seeds 0..9, flights of 10 s, 2 workers (200 missions,
+The campaign: dead-end worlds 0..29 x noise seeds 0..9, flights of 10 s, 2 workers (300 missions,
 about half a second each). Prints each kill (when, results on disk, workers alive 5 s later) and
 the verdict; exits 1 on any failure.
 """
@@ -22,7 +22,7 @@ import numpy as np
 
 from rotornav.campaign import Campaign, comparable, read_results, run_campaign
 
-WORLD_SEEDS, SEEDS, FLIGHT_S = list(range(20)), list(range(10)), 10
+WORLD_SEEDS, SEEDS, FLIGHT_S = list(range(30)), list(range(10)), 10
 
 
 def children(pid: int) -> set[int]:
