@@ -17,7 +17,8 @@ from rotornav.config import (
     settings_from_dict,
 )
 from rotornav.files import json_text, write_text_atomic
-from rotornav.io.runs import final_place
+from rotornav.io.runs import final_place, finish_run_dirs
+
 
 class _Cli(typer.Typer):
     """A Typer whose every command turns a failure into one line on stderr and exit status 2
@@ -54,17 +55,16 @@ def _one_line(error: BaseException) -> str:
     an OSError names its file; anything else is a fault of rotornav's, said as one."""
     if isinstance(error, OSError) and error.filename is not None:
         return f"{error.filename}: {error.strerror or error}"
-    if isinstance(error, (UserError, ValueError, RuntimeError, OSError, MemoryError)):  # TrimError, IllPosedGraph are RuntimeErrors
+    if isinstance(error, (UserError, ValueError, RuntimeError, OSError, MemoryError)):  # TrimError, IllPosedGraph: RuntimeError
         text = " ".join(str(error).split()) or type(error).__name__
         return text if isinstance(error, (UserError, ValueError)) else f"{type(error).__name__}: {text}"
-    return f"internal error ({type(error).__name__}: {' '.join(str(error).split())[:200]}); rerun with rotornav --debug for the traceback"
+    text = " ".join(str(error).split())[:200]
+    return f"internal error ({type(error).__name__}: {text}); rerun with rotornav --debug for the traceback"
 
 
 def _one_error_path(fn):
     """``fn`` (a command) with every exception it lets out turned into one line and exit 2."""
     import functools
-
-    from rotornav.io.runs import finish_run_dirs
 
     @functools.wraps(fn)
     def command(*args, **kwargs):
