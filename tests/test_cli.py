@@ -39,6 +39,10 @@ def test_help_prints_bracketed_notes_and_globbed_settings():
     assert "`mission.*`" in r.output or "mission.* for rates" in r.output
     r = runner.invoke(app, ["maneuver", "--help"], env=wide)
     assert "maneuver.slalom.*" in r.output and "maneuver.pirouette.*" in r.output
+    # A default that comes from the settings is printed as the value, with the setting that holds it.
+    from rotornav.config import Settings
+
+    assert f"[default: {Settings().maneuver.wind_sigma_mps}, setting maneuver.wind_sigma_mps]" in " ".join(r.output.split())
 
 
 def test_config_prints_loadable_defaults(tmp_path):

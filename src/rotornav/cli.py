@@ -90,6 +90,15 @@ def _one_error_path(fn):
     return command
 
 
+def _default(key: str) -> str:
+    """A help text's note of the default that comes from the settings, with the setting that
+    holds it: "[default: 0.2, setting maneuver.wind_sigma_mps]" (a --config or --preset changes it)."""
+    value = Settings()
+    for part in key.split("."):
+        value = getattr(value, part)
+    return f"[default: {value}, setting {key}]"
+
+
 def _fail(message: str) -> None:
     typer.secho(f"error: {message}", fg=typer.colors.RED, err=True)
     raise typer.Exit(2)
@@ -181,8 +190,8 @@ def resolve_world(spec: str, world_seed: int, settings: Settings):
 def world(
     source: str = typer.Argument(..., metavar="KIND|PATH", help=f"A generator ({', '.join(WORLD_KINDS)}), a map file (map_server .yaml, Moving AI .map), or a recorded log with reference poses (CARMEN, ROS bag): the walls its scans hit."),
     world_seed: int = typer.Option(0, "--world-seed", min=0, help="Seed of the generator.", rich_help_panel="World"),
-    cell_m: Optional[float] = typer.Option(None, "--cell-m", help="Cell size of a Moving AI map, m [settings: world.movingai_cell_m].", rich_help_panel="World"),
-    resolution_m: Optional[float] = typer.Option(None, "--resolution", help="Pixel size of world.pgm, m [settings: world.map_resolution_m].", rich_help_panel="Output"),
+    cell_m: Optional[float] = typer.Option(None, "--cell-m", help=f"Cell size of a Moving AI map, m {_default('world.movingai_cell_m')}.", rich_help_panel="World"),
+    resolution_m: Optional[float] = typer.Option(None, "--resolution", help=f"Pixel size of world.pgm, m {_default('world.map_resolution_m')}.", rich_help_panel="Output"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file.", rich_help_panel="Settings"),
     preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
@@ -237,7 +246,7 @@ def slam(
     motion: str = typer.Option("velocity", "--motion", help="Guess of each scan: velocity (the default: moved on by the last motion, turn included), translation (moved on by the last displacement) or previous (the last matched pose).", rich_help_panel="Input"),
     map_resolution_m: Optional[float] = typer.Option(None, "--map-resolution", help="Pixel size of map.pgm, m [default: the grid cell].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings laid over --preset (see `rotornav config`).", rich_help_panel="Settings"),
-    submaps: Optional[int] = typer.Option(None, "--submaps", min=0, help="Global SLAM: scans in each submap, with loop closures and a pose graph; 0: one map, as the paper's [settings: slam.graph.submap_scans].", rich_help_panel="Settings"),
+    submaps: Optional[int] = typer.Option(None, "--submaps", min=0, help=f"Global SLAM: scans in each submap, with loop closures and a pose graph; 0: one map, as the paper's {_default('slam.graph.submap_scans')}.", rich_help_panel="Settings"),
     preset: str = typer.Option("auto", "--preset", help="auto (chosen from the log: recorded-log for sparse, key-framed logs, else the defaults), defaults, or a name: " + PRESET_HELP.split(": ", 1)[1], rich_help_panel="Settings"),
 ) -> None:
     """Run the laser-only SLAM on a recorded log and write the trajectory, the map and figures.
@@ -405,7 +414,7 @@ def _point(text: Optional[str], name: str) -> Optional[tuple[float, float]]:
 def plan(
     world_spec: str = typer.Option("office", "--world", help=f"A generator ({', '.join(WORLD_KINDS)}) or a map file.", rich_help_panel="World"),
     world_seed: int = typer.Option(0, "--world-seed", min=0, help="Seed of the generator.", rich_help_panel="World"),
-    cell_m: Optional[float] = typer.Option(None, "--cell-m", help="Cell size of a Moving AI map, m [settings: world.movingai_cell_m].", rich_help_panel="World"),
+    cell_m: Optional[float] = typer.Option(None, "--cell-m", help=f"Cell size of a Moving AI map, m {_default('world.movingai_cell_m')}.", rich_help_panel="World"),
     start: Optional[str] = typer.Option(None, "--start", help="Start x,y in m [the world's default].", rich_help_panel="World"),
     goal: Optional[str] = typer.Option(None, "--goal", help="Goal x,y in m [the world's default].", rich_help_panel="World"),
     explore_: bool = typer.Option(False, "--explore", help="Fly a point vehicle with the laser through the unknown world, mapping and replanning.", rich_help_panel="Mode"),
@@ -482,7 +491,7 @@ def _trim_or_fail(heli, speed: float):
 def trim_cmd(
     speed: float = typer.Option(0.0, "--speed", help="Forward speed of the level flight, m/s (0: hover)."),
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
-    stabilizer: Optional[str] = typer.Option(None, "--stabilizer", help="off, damping or hold [settings: vehicle.stabilizer]."),
+    stabilizer: Optional[str] = typer.Option(None, "--stabilizer", help=f"off, damping or hold {_default('vehicle.stabilizer')}."),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (`vehicle.*` are the helicopter's parameters)."),
     preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP),
 ) -> None:
@@ -514,7 +523,7 @@ def trim_cmd(
 def linearize(
     speed: float = typer.Option(0.0, "--speed", help="Forward speed of the trim point, m/s (0: hover)."),
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
-    stabilizer: Optional[str] = typer.Option(None, "--stabilizer", help="off, damping or hold [settings: vehicle.stabilizer]."),
+    stabilizer: Optional[str] = typer.Option(None, "--stabilizer", help=f"off, damping or hold {_default('vehicle.stabilizer')}."),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file."),
     preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP),
 ) -> None:
@@ -554,10 +563,10 @@ def linearize(
 @app.command()
 def maneuver(
     name: str = typer.Argument(..., help="slalom or pirouette."),
-    wind: Optional[float] = typer.Option(None, "--wind", help="Gusts, one sigma per earth axis each command step, m/s (paper: 0.2) [settings: maneuver.wind_sigma_mps].", rich_help_panel="Disturbances"),
-    command_noise: Optional[float] = typer.Option(None, "--command-noise", help="Command noise, one sigma, as a fraction of each command (paper: 0.02) [settings: maneuver.command_noise].", rich_help_panel="Disturbances"),
+    wind: Optional[float] = typer.Option(None, "--wind", help=f"Gusts, one sigma per earth axis each command step, m/s (paper: 0.2) {_default('maneuver.wind_sigma_mps')}.", rich_help_panel="Disturbances"),
+    command_noise: Optional[float] = typer.Option(None, "--command-noise", help=f"Command noise, one sigma, as a fraction of each command (paper: 0.02) {_default('maneuver.command_noise')}.", rich_help_panel="Disturbances"),
     seed: int = typer.Option(0, "--seed", min=0, help="Seed of the disturbances.", rich_help_panel="Disturbances"),
-    model: Optional[str] = typer.Option(None, "--model", help="Model the inverse simulation integrates: linear-aero, linear or nonlinear [settings: control.model].", rich_help_panel="Controller"),
+    model: Optional[str] = typer.Option(None, "--model", help=f"Model the inverse simulation integrates: linear-aero, linear or nonlinear {_default('control.model')}.", rich_help_panel="Controller"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (`maneuver.slalom.*`, `maneuver.pirouette.*` size the courses).", rich_help_panel="Settings"),
     preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
@@ -625,7 +634,7 @@ def maneuver(
 def fly(
     world_spec: str = typer.Option("office", "--world", help=f"A generator ({', '.join(WORLD_KINDS)}), seeded by --world-seed, or a map file.", rich_help_panel="World"),
     world_seed: int = typer.Option(0, "--world-seed", min=0, help="Seed of the generator.", rich_help_panel="World"),
-    cell_m: Optional[float] = typer.Option(None, "--cell-m", help="Cell size of a Moving AI map, m [settings: world.movingai_cell_m].", rich_help_panel="World"),
+    cell_m: Optional[float] = typer.Option(None, "--cell-m", help=f"Cell size of a Moving AI map, m {_default('world.movingai_cell_m')}.", rich_help_panel="World"),
     start: Optional[str] = typer.Option(None, "--start", help="Start x,y or x,y,psi_deg (m, deg) [the world's default; without a heading it faces the goal].", rich_help_panel="World"),
     goal: Optional[str] = typer.Option(None, "--goal", help="Goal x,y in m [the world's default].", rich_help_panel="World"),
     seed: int = typer.Option(0, "--seed", min=0, help="Seed of every random draw of the flight (laser noise, gusts, command noise).", rich_help_panel="Flight"),
