@@ -470,6 +470,9 @@ def test_fly_writes_every_output_and_repeats_itself(tmp_path):
     assert len(poses) > 100 and np.allclose(np.diff(stamps), 0.1)
     stamps_e, _ = read_tum(a / "estimated.tum")
     assert len(stamps_e) == s["slam_updates"] + 1
+    # The flight is at the mission's altitude, and the TUM files say so (the true height, and the onboard estimate's).
+    heights = [float(line.split()[3]) for f in ("true.tum", "estimated.tum") for line in (a / f).read_text().splitlines()]
+    assert abs(np.median(heights) - load_settings().mission.altitude_m) < 0.05
     assert read_map(a / "map.yaml").occupied.any() and read_map(a / "world.yaml").occupied.any()
     header = (a / "telemetry.csv").read_text().splitlines()[0].split(",")
     assert {"t", "x", "y", "psi", "x_est", "theta_tr", "theta_tr_applied", "regime", "wind_x"} <= set(header)

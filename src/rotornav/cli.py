@@ -619,7 +619,8 @@ def maneuver(
     typer.echo(f"{name:9s} position error RMS {m['position_rms_m'] * 100:.2f} cm, max {m['position_max_m'] * 100:.2f} cm; "
                f"heading RMS {m['heading_rms_deg']:.2f} deg, max {m['heading_max_deg']:.2f} deg")
     for key, check in m["ads33"].items():
-        typer.echo(f"  ADS-33 {key:15s} {check['value']:.4f} (limit {check['limit']:g}): {'met' if check['met'] else 'NOT met'}")
+        typer.echo(f"  ADS-33 {key:15s} {check['value']:.4f} {check['unit']} (limit {check['limit']:g} {check['unit']}): "
+                   f"{'met' if check['met'] else 'NOT met'}")
     typer.echo(f"wrote     {final_place(folder)}/ (maneuver.csv, metrics.json, maneuver.png, config.yaml)")
     if flight.stopped or flight.saturation:
         held = sorted({c for _, c in flight.saturation})
@@ -653,6 +654,8 @@ def fly(
     unreachable.
     """
     import sys
+
+    import numpy as np
 
     from rotornav.geometry import Pose2
     from rotornav.io.map_server import write_grid_map
@@ -690,8 +693,10 @@ def fly(
     summary = result.summary()
     T = result.telemetry
     write_text_atomic(folder / "summary.json", json_text(summary) + "\n")
-    write_tum(folder / "true.tum", T["t"], [Pose2(x, y, p) for x, y, p in zip(T["x"], T["y"], T["psi"])])
-    write_tum(folder / "estimated.tum", result.slam_t, [Pose2(*p) for p in result.slam_estimated])
+    write_tum(folder / "true.tum", T["t"], [Pose2(x, y, p) for x, y, p in zip(T["x"], T["y"], T["psi"])], T["z"])
+    # The SLAM is planar: its poses at the onboard estimate's height then.
+    write_tum(folder / "estimated.tum", result.slam_t, [Pose2(*p) for p in result.slam_estimated],
+              np.interp(result.slam_t, T["t"], T["z_est"]) if len(T["t"]) else None)
     write_csv(folder / "telemetry.csv", T)
     write_grid_map(folder / "map.yaml", result.grid)
     write_world_map(w, folder / "world.yaml", settings.world.map_resolution_m)
@@ -712,7 +717,7 @@ def fly(
     share = ", ".join(f"{k} {100 * v:.0f} %" for k, v in s["time_share"].items())
     typer.echo(f"outcome   {s['outcome']}: {s['reason']}")
     typer.echo(f"flight    {s['flight_time_s']:.1f} s, {s['flown_length_m']:.2f} m flown, {s['optimal_length_m']:.2f} m optimal "
-               f"(ratio {s['length_ratio']:.3f}), {s['replans']} replans, {s['hovers']} hovers")
+               f"(ratio {s['length_ratio']:.3f}), {s['replans']} replans, {s['hovers']} hover{'s' if s['hovers'] != 1 else ''}")
     typer.echo(f"SLAM      position error RMS {100 * s['slam_position_rms_m']:.2f} cm (max {100 * s['slam_position_max_m']:.2f}), "
                f"heading RMS {s['slam_heading_rms_deg']:.3f} deg (max {s['slam_heading_max_deg']:.3f}); "
                f"{s['slam_failed']} of {s['slam_updates']} scans not matched")

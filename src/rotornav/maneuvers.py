@@ -255,9 +255,9 @@ def metrics(flight: Flight, settings: Settings) -> dict:
         lateral = np.abs(pos[:, 1] - traj.position[:, 1])
         along = vel[traj.start:traj.end + 1, 0] if traj.end > traj.start else np.array([s.speed_mps])
         checks = {
-            "altitude": (out["altitude_max_error_m"], s.altitude_tolerance_m),
-            "track": (float(lateral.max()), s.track_tolerance_m),
-            "speed_deficit": (float(max(0.0, s.speed_mps - along.min())), s.speed_tolerance_mps),
+            "altitude": (out["altitude_max_error_m"], s.altitude_tolerance_m, "m"),
+            "track": (float(lateral.max()), s.track_tolerance_m, "m"),
+            "speed_deficit": (float(max(0.0, s.speed_mps - along.min())), s.speed_tolerance_mps, "m/s"),
         }
     else:
         s = settings.maneuver.pirouette
@@ -267,13 +267,14 @@ def metrics(flight: Flight, settings: Settings) -> dict:
         settle = traj.t[traj.start] + s.time_limit_s
         at = min(int(np.searchsorted(traj.t, settle)), len(traj.t) - 1)
         checks = {
-            "circle": (float(radial.max()), s.circle_tolerance_m),
-            "altitude": (out["altitude_max_error_m"], s.altitude_tolerance_m),
-            "heading": (float(nose.max()), s.heading_tolerance_deg),
-            "time_s": (out["duration_s"], s.time_limit_s),
-            "end_over_start": (float(np.linalg.norm(pos[at, :2] - traj.position[0, :2])), s.circle_tolerance_m),
+            "circle": (float(radial.max()), s.circle_tolerance_m, "m"),
+            "altitude": (out["altitude_max_error_m"], s.altitude_tolerance_m, "m"),
+            "heading": (float(nose.max()), s.heading_tolerance_deg, "deg"),
+            "time_s": (out["duration_s"], s.time_limit_s, "s"),
+            "end_over_start": (float(np.linalg.norm(pos[at, :2] - traj.position[0, :2])), s.circle_tolerance_m, "m"),
         }
-    out["ads33"] = {k: {"value": v, "limit": lim, "met": bool(v <= lim + 1e-12)} for k, (v, lim) in checks.items()}
+    out["ads33"] = {k: {"value": v, "limit": lim, "unit": unit, "met": bool(v <= lim + 1e-12)}
+                    for k, (v, lim, unit) in checks.items()}
     out["ads33_met"] = flight.stopped is None and all(c["met"] for c in out["ads33"].values())
     return out
 

@@ -11,13 +11,15 @@ from rotornav.files import write_text_atomic
 from rotornav.geometry import Pose2
 
 
-def write_tum(path: str | Path, stamps, poses: list[Pose2]) -> Path:
-    """Writes planar poses as a TUM trajectory (rotation about z by psi)."""
+def write_tum(path: str | Path, stamps, poses: list[Pose2], z_m=None) -> Path:
+    """Writes planar poses as a TUM trajectory (rotation about z by psi), each at height
+    ``z_m`` (m, up; one value or one per pose; default 0: a robot on the floor)."""
     if len(stamps) != len(poses):
         raise ValueError(f"{len(stamps)} stamps for {len(poses)} poses")
+    z = np.broadcast_to(np.asarray(0.0 if z_m is None else z_m, dtype=float), (len(poses),))
     lines = [
-        f"{t:.6f} {p.x:.6f} {p.y:.6f} 0 0 0 {math.sin(p.psi / 2):.9f} {math.cos(p.psi / 2):.9f}"
-        for t, p in zip(stamps, poses)
+        f"{t:.6f} {p.x:.6f} {p.y:.6f} {h:.6f} 0 0 {math.sin(p.psi / 2):.9f} {math.cos(p.psi / 2):.9f}"
+        for t, p, h in zip(stamps, poses, z)
     ]
     return write_text_atomic(path, "\n".join(lines) + ("\n" if lines else ""))
 
