@@ -98,6 +98,20 @@ def test_trim_converges_from_hover_to_5_mps(heli):
     assert all(np.diff(pitch) < 0)
 
 
+def test_momentum_theory_in_forward_flight_against_glauerts_equation():
+    """v = v_h^2 / sqrt(V^2 + v^2): the hover value at rest, the equation itself to 1e-12 at
+    8 m/s, and T / (2 rho A V) once V is many times v_h (the high-speed limit, within 1 %)."""
+    from rotornav.vehicle.trim import momentum_induced_velocity
+
+    thrust, area = 3.33, math.pi * 0.276**2
+    vh = math.sqrt(thrust / (2 * RHO * area))
+    assert momentum_induced_velocity(thrust, RHO, area, 0.0) == pytest.approx(vh, rel=1e-12)
+    v = momentum_induced_velocity(thrust, RHO, area, 8.0)
+    assert v == pytest.approx(vh**2 / math.sqrt(64.0 + v * v), rel=1e-12) and v < vh
+    fast = 30 * vh
+    assert momentum_induced_velocity(thrust, RHO, area, fast) == pytest.approx(thrust / (2 * RHO * area * fast), rel=0.01)
+
+
 def test_trim_refuses_bad_speed_and_names_a_failure():
     with pytest.raises(ValueError, match="trim speed"):
         trim(Helicopter(), -1.0)

@@ -514,7 +514,8 @@ def trim_cmd(
     typer.echo(f"attitude  pitch {summary['pitch_deg']:.3f}  roll {summary['roll_deg']:.3f} deg")
     typer.echo(f"flapping  beta0 {f['beta0']:.3f}  beta1c {f['beta1c']:.3f}  beta1s {f['beta1s']:.3f} deg")
     typer.echo(f"rotor     thrust {summary['thrust_N']:.4f} N (weight {summary['weight_N']:.4f} N), induced velocity "
-               f"{summary['induced_velocity_mps']:.4f} m/s (momentum theory at this thrust {summary['momentum_induced_velocity_mps']:.4f})")
+               f"{summary['induced_velocity_mps']:.4f} m/s (momentum theory at this thrust and speed, disc edgewise: "
+               f"{summary['momentum_induced_velocity_mps']:.4f} m/s)")
     typer.echo(f"          torque {summary['rotor_torque_Nm']:.4f} N m, power {summary['rotor_power_W']:.2f} W")
     typer.echo(f"tail      thrust {summary['tail_thrust_N']:.4f} N, induced velocity {summary['tail_induced_velocity_mps']:.3f} m/s")
 

@@ -44,7 +44,7 @@ class Trim:
             "thrust_N": thrust,
             "weight_N": heli.weight_n,
             "induced_velocity_mps": self.rotor["induced_mps"],
-            "momentum_induced_velocity_mps": math.sqrt(thrust / (2.0 * vs.air_density * heli.disc_area_m2)),
+            "momentum_induced_velocity_mps": momentum_induced_velocity(thrust, vs.air_density, heli.disc_area_m2, self.speed_mps),
             "rotor_torque_Nm": self.rotor["torque_nm"],
             "rotor_power_W": self.rotor["power_w"],
             "tail_thrust_N": self.rotor["tr_thrust_n"],
@@ -55,6 +55,15 @@ class Trim:
             "residual": self.residual,
             "iterations": self.iterations,
         }
+
+
+def momentum_induced_velocity(thrust_n: float, air_density: float, disc_area_m2: float, speed_mps: float = 0.0) -> float:
+    """Glauert's momentum theory: the induced velocity v (m/s) of a disc of ``disc_area_m2``
+    giving ``thrust_n`` while moving edgewise at ``speed_mps``, from v = v_h^2 / sqrt(V^2 + v^2)
+    with v_h the hover value sqrt(T / (2 rho A)); solved in closed form (a quadratic in v^2)."""
+    vh2 = thrust_n / (2.0 * air_density * disc_area_m2)
+    v2 = speed_mps**2
+    return math.sqrt((math.sqrt(v2 * v2 + 4.0 * vh2 * vh2) - v2) / 2.0)
 
 
 def _state(speed_mps: float, x: np.ndarray) -> np.ndarray:
