@@ -211,12 +211,9 @@ def world(
     from rotornav.world import write_world_map
 
     settings = _settings(config, preset, world__movingai_cell_m=cell_m, world__map_resolution_m=resolution_m)
-    try:
-        w = resolve_world(source, world_seed, settings)
-        folder = make_run_dir(out, f"world_{w.name}")
-        write_world_map(w, folder / "world.yaml", settings.world.map_resolution_m)
-    except (UserError, ValueError) as error:
-        _fail(str(error))
+    w = resolve_world(source, world_seed, settings)  # a bad spec or --out: one line, by the error path
+    folder = make_run_dir(out, f"world_{w.name}")
+    write_world_map(w, folder / "world.yaml", settings.world.map_resolution_m)
     plot_world(w, folder / "world.png", settings.vehicle.radius_m)
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
     xmin, ymin, xmax, ymax = w.bounds
@@ -270,7 +267,7 @@ def slam(
 
     from rotornav.evaluation import evaluate
     from rotornav.io.laser_log import MAX_RANGE_M
-    from rotornav.io.logs import LogFileError, open_log
+    from rotornav.io.logs import open_log
     from rotornav.io.map_server import write_grid_map
     from rotornav.io.runs import make_run_dir
     from rotornav.io.tum import write_tum
@@ -283,10 +280,7 @@ def slam(
         _fail(f"--range-max must be a positive number of metres up to {MAX_RANGE_M:g}, got {range_max_m}")
     if map_resolution_m is not None and not (0 < map_resolution_m < math.inf):
         _fail(f"--map-resolution must be a positive number of metres, got {map_resolution_m}")
-    try:
-        log = open_log(log_path, topic, range_max_m)
-    except LogFileError as error:
-        _fail(str(error))
+    log = open_log(log_path, topic, range_max_m)  # a LogFileError is one line, by the error path
     why = "named" if preset not in ("auto", "defaults") else "the defaults, named"
     if preset == "auto":
         chosen, why = preset_for(log)
@@ -439,10 +433,7 @@ def plan(
     from rotornav.viz import plot_exploration, plot_plan
 
     settings = _settings(config, preset, world__movingai_cell_m=cell_m)
-    try:
-        w = resolve_world(world_spec, world_seed, settings)
-    except UserError as error:
-        _fail(str(error))
+    w = resolve_world(world_spec, world_seed, settings)
     radius = settings.vehicle.radius_m
     start_pose, g = _endpoints(w, start, goal, radius, with_heading=False)
     folder = make_run_dir(out, f"plan_{w.name}")
@@ -668,10 +659,7 @@ def fly(
     from rotornav.world import write_world_map
 
     settings = _settings(config, preset, world__movingai_cell_m=cell_m)
-    try:
-        w = resolve_world(world_spec, world_seed, settings)
-    except UserError as error:
-        _fail(str(error))
+    w = resolve_world(world_spec, world_seed, settings)
     start_pose, g = _endpoints(w, start, goal, settings.vehicle.radius_m, with_heading=True)
     folder = make_run_dir(out, f"fly_{w.name}")
 

@@ -154,10 +154,16 @@ class GlobalSlam:
                 poses = [to_local.compose(p) for p in poses]
         else:
             poses = self._node_local
-        for k in range(self._map_nodes, min(len(self._scans), len(poses))):
-            self._map.integrate(self.local._as_mapped(self._scans[k]), poses[k])
-        self._map_nodes = max(self._map_nodes, min(len(self._scans), len(poses)))
+        self._map_nodes = max(self._map_nodes, self._draw(self._map, poses, self._map_nodes))
         return self._map
+
+    def _draw(self, grid: OccupancyGrid, poses: list[Pose2], start: int = 0) -> int:
+        """Node ``start`` and those after it drawn into ``grid`` at ``poses``; returns the
+        number of nodes ``grid`` now holds."""
+        end = min(len(self._scans), len(poses))
+        for k in range(start, end):
+            grid.integrate(self.local._as_mapped(self._scans[k]), poses[k])
+        return end
 
     def _join(self, scan: LaserScan, estimate: Estimate) -> Estimate:
         """The estimate's node and its relation to the last node join the graph (a scan
@@ -376,8 +382,7 @@ class GlobalSlam:
     def whole_map(self) -> OccupancyGrid:
         """The map drawn from every node's scan at its optimised pose."""
         grid = OccupancyGrid(self.local.grid.settings)
-        for scan, pose in zip(self._scans, self.poses()):
-            grid.integrate(self.local._as_mapped(scan), pose)
+        self._draw(grid, self.poses())
         return grid
 
 

@@ -143,8 +143,8 @@ class Slam:
         no match (``repeat_is_stuck``): a stuck laser repeats itself, a live one never does."""
         t0 = time.perf_counter()
         # A live laser never repeats a scan to the bit (its noise alone tells two apart): a repeat is a stuck sensor.
-        stale = self.settings.repeat_is_stuck and self._last_ranges is not None and bool(scan.valid.any()) \
-            and np.array_equal(scan.ranges, self._last_ranges, equal_nan=True)
+        stale = self.settings.repeat_is_stuck and self._last_ranges is not None \
+            and np.array_equal(scan.ranges, self._last_ranges, equal_nan=True) and bool(scan.valid.any())
         self._last_ranges = scan.ranges
         if stale:
             return ScanMatch(guess, None, False, time.perf_counter() - t0)
