@@ -71,7 +71,7 @@ def _read_carmen(path: Path):
 def _bag_seeds() -> list[dict[str, bytes]]:
     import os
 
-    from rotornav.io.bags import write_bag
+    from rotornav.io.bags import RunBag, write_run_bag
     from rotornav.sensors.laser import LaserScan
 
     rng = np.random.default_rng(0)
@@ -79,7 +79,7 @@ def _bag_seeds() -> list[dict[str, bytes]]:
     seeds = []
     for storage in ("sqlite3", "mcap"):
         with tempfile.TemporaryDirectory() as folder:
-            bag = write_bag(Path(folder) / "bag", scans, storage=storage)
+            bag = write_run_bag(Path(folder) / "bag", RunBag(scans), storage=storage)
             files = sorted(bag.iterdir(), key=lambda p: p.name != "metadata.yaml")  # metadata.yaml first: it is opened
             seeds.append({os.path.relpath(p, bag): p.read_bytes() for p in files})
     return seeds

@@ -104,6 +104,14 @@ def _fail(message: str) -> None:
     raise typer.Exit(2)
 
 
+def _need_bags() -> None:
+    """Refuses --bag before the work when rosbags is missing."""
+    try:
+        import rosbags  # noqa: F401
+    except ImportError:
+        _fail("--bag needs the 'bags' extra: pip install 'rotornav[bags]'")
+
+
 PRESET_HELP = "Named settings under --config: paper, recorded-log, utm30lx (see rotornav config --presets)."
 
 
@@ -244,6 +252,7 @@ def slam(
     map_resolution_m: Optional[float] = typer.Option(None, "--map-resolution", help="Pixel size of map.pgm, m [default: the grid cell].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings laid over --preset (see `rotornav config`).", rich_help_panel="Settings"),
     submaps: Optional[int] = typer.Option(None, "--submaps", min=0, help=f"Global SLAM: scans in each submap, with loop closures and a pose graph; 0: one map, as the paper's {_default('slam.graph.submap_scans')}.", rich_help_panel="Settings"),
+    bag: bool = typer.Option(False, "--bag", help="Also write slam_bag/, a ROS 2 bag (MCAP) of the run: the scans, the estimate's /tf, the map (extra 'bags').", rich_help_panel="Output"),
     preset: str = typer.Option("auto", "--preset", help="auto (chosen from the log: recorded-log for sparse, key-framed logs, else the defaults), defaults, or a name: " + PRESET_HELP.split(": ", 1)[1], rich_help_panel="Settings"),
 ) -> None:
     """Run the laser-only SLAM on a recorded log and write the trajectory, the map and figures.
@@ -274,6 +283,8 @@ def slam(
     from rotornav.replay import preset_for, replay
     from rotornav.viz import plot_map
 
+    if bag:
+        _need_bags()
     if motion not in ("previous", "translation", "velocity"):
         _fail(f"--motion {motion!r}: use previous, translation or velocity")
     if range_max_m is not None and not (0 < range_max_m <= MAX_RANGE_M):
@@ -331,6 +342,14 @@ def slam(
             "rpe_translation_p90_m": evaluation["rpe"]["translation_m"]["p90"],
             "rpe_rotation_p90_deg": evaluation["rpe"]["rotation_deg"]["p90"],
         }
+    if bag:
+        from rotornav.io.bags import write_run_bag
+        from rotornav.run_bag import slam_bag
+
+        bag_stamps = stamps if result.stamps_usable else [0.1 * k for k in range(len(stamps))]  # a log without times: 10 Hz
+        scans = [r.scan for r in log.records[: len(estimated)]]
+        write_run_bag(folder / "slam_bag", slam_bag(scans, bag_stamps, estimated, result.references, whole_map, free_of, map_resolution_m))
+        written.append("slam_bag/")
     write_text_atomic(folder / "summary.json", json_text(summary) + "\n")
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
     restarts = f", {summary['restarts']} new maps" if summary["restarts"] and "closures" not in summary else ""
@@ -632,6 +651,7 @@ def fly(
     goal: Optional[str] = typer.Option(None, "--goal", help="Goal x,y in m [the world's default].", rich_help_panel="World"),
     seed: int = typer.Option(0, "--seed", min=0, help="Seed of every random draw of the flight (laser noise, gusts, command noise).", rich_help_panel="Flight"),
     animate: bool = typer.Option(False, "--animate", help="Also write flight.mp4 where ffmpeg is present, else flight.gif.", rich_help_panel="Output"),
+    bag: bool = typer.Option(False, "--bag", help="Also write flight_bag/, a ROS 2 bag (MCAP) of the flight for ros2 bag play, RViz and Foxglove (extra 'bags').", rich_help_panel="Output"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (`mission.*` for rates, regimes and disturbances).", rich_help_panel="Settings"),
     preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
@@ -658,6 +678,8 @@ def fly(
     from rotornav.viz import animate_flight, plot_commands, plot_errors, plot_flight
     from rotornav.world import write_world_map
 
+    if bag:
+        _need_bags()
     settings = _settings(config, preset, world__movingai_cell_m=cell_m)
     w = resolve_world(world_spec, world_seed, settings)
     start_pose, g = _endpoints(w, start, goal, settings.vehicle.radius_m, with_heading=True)
@@ -674,7 +696,7 @@ def fly(
         sys.stderr.flush()
 
     try:
-        result = fly_mission(w, start_pose, g, settings, seed, progress=progress)
+        result = fly_mission(w, start_pose, g, settings, seed, progress=progress, keep_scans=bag)
     except ValueError as error:
         _fail(str(error))
     if tty:
@@ -702,6 +724,12 @@ def fly(
         name = "flight.mp4" if shutil.which("ffmpeg") else "flight.gif"  # mp4 where ffmpeg is present
         animate_flight(w, result, folder / name, radius)
         written.append(name)
+    if bag:
+        from rotornav.io.bags import write_run_bag
+        from rotornav.run_bag import flight_bag
+
+        write_run_bag(folder / "flight_bag", flight_bag(result, settings.planner.obstacle_hits, settings.mission.altitude_m))
+        written.append("flight_bag/")
     s = summary
     share = ", ".join(f"{k} {100 * v:.0f} %" for k, v in s["time_share"].items())
     typer.echo(f"outcome   {s['outcome']}: {s['reason']}")

@@ -71,7 +71,7 @@ class Mission:
     only the simulator and the recorder read. ``run`` flies it; one method per phase."""
 
     def __init__(self, parts: Parts, world, start: Pose2, goal, settings: Settings | None = None,
-                 progress: Callable[[float, str], None] | None = None) -> None:
+                 progress: Callable[[float, str], None] | None = None, keep_scans: bool = False) -> None:
         self.settings = settings = settings or Settings()
         self.parts, self.world, self.start, self.progress = parts, world, start, progress
         self.goal = (float(goal[0]), float(goal[1]))
@@ -81,7 +81,7 @@ class Mission:
         self.slam_every = round(1.0 / (m.slam_rate_hz * self.dt_s))
         if self.slam_every < 1 or abs(self.slam_every * m.slam_rate_hz * self.dt_s - 1.0) > 1e-9:
             raise ValueError(f"mission.slam_rate_hz ({m.slam_rate_hz}) must divide the command rate ({1 / self.dt_s:g} Hz)")
-        self.record = Recorder(world, start, settings.vehicle.radius_m)
+        self.record = Recorder(world, start, settings.vehicle.radius_m, keep_scans)  # keep_scans: for a bag of the flight
         self.optimal_length_m = optimal_length(world, (start.x, start.y), self.goal, settings.vehicle.radius_m)
         self.command_ = parts.controller.trim.controls.copy()
         self.reference = ref_.hover(0.0, self.dt_s, (start.x, start.y), start.psi, m.altitude_m, duration_s=0.0)
@@ -96,10 +96,11 @@ class Mission:
 
     @classmethod
     def default(cls, world, start: Pose2, goal, settings: Settings | None = None, seed: int = 0,
-                progress: Callable[[float, str], None] | None = None) -> Mission:
+                progress: Callable[[float, str], None] | None = None, keep_scans: bool = False) -> Mission:
         """The paper's mission with every part built from ``settings``; one seed, one flight."""
         settings = settings or Settings()
-        return cls(default_parts(world, start, settings, np.random.default_rng(seed)), world, start, goal, settings, progress)
+        return cls(default_parts(world, start, settings, np.random.default_rng(seed)), world, start, goal, settings, progress,
+                   keep_scans)
 
     def run(self) -> MissionResult:
         """The paper's cycle, a command step at a time, until the goal, a fault or the time limit."""
@@ -201,7 +202,7 @@ class Mission:
                 pose = est.correct_kalman(*match.result.scan_measurement(self.settings.slam.matcher.prior_points))
             estimate = slam.integrate(scan, pose, match)
         self.replan_now |= getattr(slam, "map_moves", 0) != moves  # a closure moved the map: plan on the moved one
-        self.record.slam(t, estimate.pose, self.parts.simulator.pose, estimate.matched)
+        self.record.slam(t, estimate.pose, self.parts.simulator.pose, estimate.matched, scan)
         with self.record.timed("control"):
             if estimate.matched and not kalman:  # alpha-beta: the pose sets the position
                 est.correct(estimate.pose, self.slam_every * self.dt_s, estimate.match.scan_share() if estimate.match else None)
@@ -217,8 +218,9 @@ class Mission:
     def record_step(self, t: float, step: SimStep, matched: bool | None, report: bool) -> None:
         """The step's telemetry row; while flying on, the tracks and (with ``report``) the progress."""
         sim, est = self.parts.simulator, self.parts.estimator
+        _, want_vel, want_psi = self.reference.at(t)
         self.record.row(t, sim.state, est.state, self.command_, step, self.reference.regime,
-                        False if step.collision is not None else matched)
+                        False if step.collision is not None else matched, (want_vel, want_psi))
         if self.outcome is None:
             self.record.track(sim.pose, est.pose)
             if self.progress and report:
@@ -315,10 +317,11 @@ class Mission:
 
 
 def fly_mission(world, start: Pose2, goal, settings: Settings | None = None, seed: int = 0,
-                progress: Callable[[float, str], None] | None = None) -> MissionResult:
+                progress: Callable[[float, str], None] | None = None, keep_scans: bool = False) -> MissionResult:
     """Flies from ``start`` (the known start pose) to ``goal`` (x, y) in ``world``, unknown to
-    the vehicle, with the default parts. One seed gives one flight, bit for bit."""
-    return Mission.default(world, start, goal, settings, seed, progress).run()
+    the vehicle, with the default parts. One seed gives one flight, bit for bit; ``keep_scans``
+    keeps each SLAM update's scan and a map snapshot at every planning cycle (for a bag)."""
+    return Mission.default(world, start, goal, settings, seed, progress, keep_scans).run()
 
 
 __all__ = ["Mission", "MissionResult", "OUTCOMES", "Parts", "Planner", "Snapshot", "TELEMETRY_COLUMNS",

@@ -23,7 +23,15 @@ TELEMETRY_COLUMNS: tuple[str, ...] = (
     "x_est", "y_est", "z_est", "psi_est", "vx_est", "vy_est",
     *CONTROL_NAMES, *(f"{n}_applied" for n in CONTROL_NAMES),
     "regime", "slam_matched", "wind_x", "wind_y", "wind_z", "clearance_m",
+    "vx_ref", "vy_ref", "vz_ref", "psi_ref",
 )
+# The unit of each telemetry column (SI; angles in rad; controls are blade pitch angles).
+TELEMETRY_UNITS: dict[str, str] = {
+    "t": "s", **{n: "m" for n in ("x", "y", "z", "x_est", "y_est", "z_est")},
+    **{n: "rad" for n in ("psi", "phi", "theta", "psi_est", "psi_ref", *CONTROL_NAMES, *(f"{c}_applied" for c in CONTROL_NAMES))},
+    **{n: "mps" for n in ("vx", "vy", "vz", "vx_est", "vy_est", "wind_x", "wind_y", "wind_z", "vx_ref", "vy_ref", "vz_ref")},
+    "clearance_m": "m",
+}
 
 
 @dataclass
@@ -68,6 +76,7 @@ class MissionResult:
     explored_m2: float
     snapshots: list[Snapshot] = field(default_factory=list)
     slam_graph: dict | None = None  # global SLAM's submaps, map moves and closures (GlobalSlam.summary); None: one map
+    scans: list = field(default_factory=list)  # the scan of each SLAM update after the seeding, when kept (Recorder keep_scans)
 
     @property
     def flight_time_s(self) -> float:
@@ -112,8 +121,9 @@ class Recorder:
     """Keeps a mission's record as it flies; the truth it reads (``world``, the simulator's
     state) is only recorded, never handed to the onboard parts."""
 
-    def __init__(self, world, start: Pose2, radius_m: float) -> None:
-        self.world, self.start, self.radius_m = world, start, radius_m
+    def __init__(self, world, start: Pose2, radius_m: float, keep_scans: bool = False) -> None:
+        self.world, self.start, self.radius_m, self.keep_scans = world, start, radius_m, keep_scans
+        self.scans: list = []
         self.wall0 = time.perf_counter()
         self.time_s = {part: 0.0 for part in PARTS_TIMED}
         self.rows: list[tuple] = []
@@ -133,8 +143,10 @@ class Recorder:
         finally:
             self.time_s[part] += sign * (time.perf_counter() - t0)
 
-    def slam(self, t: float, estimated: Pose2, truth: Pose2, matched: bool) -> None:
-        """One SLAM update: the estimate and the truth at ``t``."""
+    def slam(self, t: float, estimated: Pose2, truth: Pose2, matched: bool, scan=None) -> None:
+        """One SLAM update: the estimate and the truth at ``t`` (and its scan, when kept)."""
+        if self.keep_scans and scan is not None:
+            self.scans.append(scan)
         self.slam_t.append(t)
         self.slam_estimated.append((estimated.x, estimated.y, estimated.psi))
         self.slam_true.append((truth.x, truth.y, truth.psi))
@@ -147,24 +159,26 @@ class Recorder:
 
     def snapshot(self, t: float, grid, plan, every_s: float = 2.0, cell_m: float = 0.05, force: bool = False) -> None:
         """The map and ``plan`` at ``t``: the first, any plan not simply flying, and one every
-        ``every_s`` (flight.png picks three of them)."""
-        if not (force or not self.snapshots or plan.status != "flying" or t - self.snapshots[-1].time_s >= every_s):
+        ``every_s`` (flight.png picks three of them); every one when scans are kept (the bag's /map)."""
+        if not (force or self.keep_scans or not self.snapshots or plan.status != "flying" or t - self.snapshots[-1].time_s >= every_s):
             return
         pooled, x0, y0, cell = grid.pooled_counts(cell_m)
         field_xy = plan.field.states[:, :2].copy() if plan.field is not None else np.zeros((0, 2))
         self.snapshots.append(Snapshot(t, pooled, x0, y0, cell, plan.waypoints.copy(), field_xy,
                                        np.array(self.true_xy), np.array(self.estimated_xy), plan.status))
 
-    def row(self, t: float, true_state, estimated_state, command, step, regime: str, matched: bool | None) -> None:
+    def row(self, t: float, true_state, estimated_state, command, step, regime: str, matched: bool | None,
+            reference: tuple[np.ndarray, float]) -> None:
         """One telemetry row: the truth, the estimate, the command and what the vehicle got,
-        the flight regime, the SLAM flag (-1: no update this step), the gust, the clearance."""
+        the flight regime, the SLAM flag (-1: no update this step), the gust, the clearance,
+        the reference's velocity (m/s, map frame) and heading (rad) then."""
         s, e = true_state, estimated_state
         p, v = position(s), velocity(s)
         clearance = float(self.world.nearest_distance(np.array([p[0]]), np.array([p[1]]))[0]) - self.radius_m
         flag = -1 if matched is None else int(matched)
         ve = velocity(e)
         self.rows.append((t, *p, heading(s), *v, s[8], s[7], *position(e), heading(e), ve[0], ve[1],
-                          *command, *step.applied, regime, flag, *step.wind, clearance))
+                          *command, *step.applied, regime, flag, *step.wind, clearance, *reference[0], reference[1]))
 
     def telemetry(self) -> dict[str, np.ndarray]:
         """The rows as columns (TELEMETRY_COLUMNS)."""
@@ -183,7 +197,7 @@ class Recorder:
                              np.array(self.slam_estimated), np.array(self.slam_true),
                              np.array(self.slam_matched, dtype=bool), replans, replans_blocked, hovers,
                              dict(self.time_s), time.perf_counter() - self.wall0, optimal_length_m, grid,
-                             explored_m2(grid), self.snapshots, slam_graph)
+                             explored_m2(grid), self.snapshots, slam_graph, self.scans)
 
 
 def explored_m2(grid) -> float:
@@ -193,4 +207,4 @@ def explored_m2(grid) -> float:
 
 
 __all__ = ["MissionResult", "OUTCOMES", "PARTS_TIMED", "Recorder", "Snapshot", "TELEMETRY_COLUMNS",
-           "TIMING_FIELDS", "explored_m2"]
+           "TELEMETRY_UNITS", "TIMING_FIELDS", "explored_m2"]

@@ -183,8 +183,15 @@ def write_grid_map(yaml_path: str | Path, grid, resolution_m: float | None = Non
     multiple of its cell; default the cell) as map_server YAML + PGM. The grid holds hits
     only: with ``free_of(frame, shape)``, a bool raster of the cells known free (the beams'
     crossings), those are written free (the trinary map AMCL needs), the rest unknown."""
+    coarse, known = grid_trinary(grid, resolution_m, threshold, free_of)
+    return write_map(yaml_path, coarse.blocked, coarse.cell_m, (coarse.x0, coarse.y0), known=known)
+
+
+def grid_trinary(grid, resolution_m: float | None = None, threshold: int | None = None, free_of=None):
+    """A SLAM grid as a trinary map: (the coarse grid, whose ``blocked`` are the obstacles;
+    ``known``, the cells that are obstacles or known free). Arguments as :func:`write_grid_map`."""
     coarse = grid.coarsen(resolution_m or grid.cell_m, None, threshold)
     known = coarse.blocked
     if free_of is not None:
         known = known | free_of(coarse, coarse.blocked.shape)
-    return write_map(yaml_path, coarse.blocked, coarse.cell_m, (coarse.x0, coarse.y0), known=known)
+    return coarse, known
