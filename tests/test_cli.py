@@ -414,9 +414,11 @@ def test_maneuver_writes_csv_metrics_and_figure(tmp_path):
     r = runner.invoke(app, ["maneuver", "pirouette", "--wind", "0.2", "--command-noise", "0.02", "--out", str(out)])
     assert r.exit_code == 0, r.output
     table = read_csv(out / "maneuver.csv")
-    for col in ("t", "x_des", "y_des", "z_des", "psi_des", "x", "y", "z", "psi", "theta0", "theta1c", "theta1s",
-                "theta_tr", "theta0_applied", "phi", "theta", "beta0", "beta1c", "beta1s"):
-        assert col in table, col
+    from rotornav.maneuvers import MANEUVER_UNITS
+
+    # Every column's header carries its unit.
+    assert sorted(table) == sorted(f"{name}_{unit}" for name, unit in MANEUVER_UNITS.items())
+    table = {name.rsplit("_", 1)[0]: column for name, column in table.items()}
     assert np.allclose(np.diff(table["t"]), 0.1)
     m = json.loads((out / "metrics.json").read_text())
     for key in ("position_rms_m", "position_max_m", "heading_rms_deg", "heading_max_deg"):
@@ -471,11 +473,17 @@ def test_fly_writes_every_output_and_repeats_itself(tmp_path):
     stamps_e, _ = read_tum(a / "estimated.tum")
     assert len(stamps_e) == s["slam_updates"] + 1
     # The flight is at the mission's altitude, and the TUM files say so (the true height, and the onboard estimate's).
-    heights = [float(line.split()[3]) for f in ("true.tum", "estimated.tum") for line in (a / f).read_text().splitlines()]
+    heights = [float(line.split()[3]) for f in ("true.tum", "estimated.tum") for line in (a / f).read_text().splitlines()
+               if not line.startswith("#")]
     assert abs(np.median(heights) - load_settings().mission.altitude_m) < 0.05
     assert read_map(a / "map.yaml").occupied.any() and read_map(a / "world.yaml").occupied.any()
     header = (a / "telemetry.csv").read_text().splitlines()[0].split(",")
-    assert {"t", "x", "y", "psi", "x_est", "theta_tr", "theta_tr_applied", "regime", "wind_x"} <= set(header)
+    assert {"t_s", "x_m", "y_m", "psi_rad", "x_est_m", "theta_tr_rad", "theta_tr_applied_rad", "regime", "wind_x_mps",
+            "clearance_m", "vx_ref_mps"} <= set(header)
+    from rotornav.recorder import TELEMETRY_COLUMNS, TELEMETRY_UNITS
+
+    # Every number has its unit but the flags (the regime's name, the SLAM flag).
+    assert set(TELEMETRY_COLUMNS) - set(TELEMETRY_UNITS) == {"regime", "slam_matched"} and len(header) == len(TELEMETRY_COLUMNS)
     for figure in ("flight.png", "commands.png", "errors.png"):
         assert Image.open(a / figure).size[0] > 500
     assert load_settings(a / "config.yaml") == load_settings()

@@ -594,7 +594,7 @@ def maneuver(
     from rotornav.control import InverseSimulation
     from rotornav.io.runs import make_run_dir
     from rotornav.io.tables import write_csv
-    from rotornav.maneuvers import MANEUVERS, fly, metrics, trajectory
+    from rotornav.maneuvers import MANEUVER_UNITS, MANEUVERS, fly, metrics, trajectory
     from rotornav.vehicle import TrimError
     from rotornav.viz import plot_maneuver
 
@@ -617,7 +617,7 @@ def maneuver(
 
         flight = fly(traj, settings, np.random.default_rng(seed), controller, progress=advance)
     m = metrics(flight, settings)
-    write_csv(folder / "maneuver.csv", flight.table())
+    write_csv(folder / "maneuver.csv", flight.table(), MANEUVER_UNITS)
     write_text_atomic(folder / "metrics.json", json_text(m) + "\n")
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
     ms = settings.maneuver
@@ -675,6 +675,7 @@ def fly(
     from rotornav.io.tables import write_csv
     from rotornav.io.tum import write_tum
     from rotornav.mission import fly_mission
+    from rotornav.recorder import TELEMETRY_UNITS
     from rotornav.viz import animate_flight, plot_commands, plot_errors, plot_flight
     from rotornav.world import write_world_map
 
@@ -708,7 +709,7 @@ def fly(
     # The SLAM is planar: its poses at the onboard estimate's height then.
     write_tum(folder / "estimated.tum", result.slam_t, [Pose2(*p) for p in result.slam_estimated],
               np.interp(result.slam_t, T["t"], T["z_est"]) if len(T["t"]) else None)
-    write_csv(folder / "telemetry.csv", T)
+    write_csv(folder / "telemetry.csv", T, TELEMETRY_UNITS)
     write_grid_map(folder / "map.yaml", result.grid)
     write_world_map(w, folder / "world.yaml", settings.world.map_resolution_m)
     write_text_atomic(folder / "config.yaml", settings.to_yaml())

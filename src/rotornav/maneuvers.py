@@ -112,7 +112,7 @@ class Flight:
     iterations: np.ndarray | None = None
     stopped: str | None = None  # why the flight ended early, if it did
 
-    def table(self) -> dict[str, np.ndarray]:
+    def table(self) -> dict[str, np.ndarray]:  # units: MANEUVER_UNITS
         """The flight as the columns of maneuver.csv: time; desired and obtained position,
         velocity and heading (rotornav frame); computed and applied commands; attitudes
         (roll phi > 0 right side down, pitch theta > 0 nose up); flapping; wind. SI, rad."""
@@ -139,6 +139,15 @@ class Flight:
         for i, axis in enumerate("xyz"):
             cols[f"wind_{axis}"] = self.wind[:n, i]
         return cols
+
+
+# The unit of each maneuver.csv column (angles, the blade pitches and flapping included, in rad).
+MANEUVER_UNITS: dict[str, str] = {
+    "t": "s", **{f"{a}{s}": "m" for a in "xyz" for s in ("", "_des")}, **{f"v{a}{s}": "mps" for a in "xyz" for s in ("", "_des")},
+    **{n: "rad" for n in ("psi", "psi_des", "phi", "theta", "beta0", "beta1c", "beta1s", *CONTROL_NAMES,
+                          *(f"{c}_applied" for c in CONTROL_NAMES))},
+    **{f"wind_{a}": "mps" for a in "xyz"},
+}
 
 
 def fly(traj: Trajectory, settings: Settings, rng: np.random.Generator | None = None,
@@ -279,4 +288,4 @@ def metrics(flight: Flight, settings: Settings) -> dict:
     return out
 
 
-__all__ = ["Flight", "MANEUVERS", "Trajectory", "fly", "metrics", "pirouette", "slalom", "trajectory"]
+__all__ = ["Flight", "MANEUVER_UNITS", "MANEUVERS", "Trajectory", "fly", "metrics", "pirouette", "slalom", "trajectory"]

@@ -11,14 +11,17 @@ import numpy as np
 from rotornav.files import write_text_atomic
 
 
-def write_csv(path: str | Path, columns: dict[str, np.ndarray]) -> Path:
-    """Writes equal-length columns as CSV, atomically; floats with 9 significant digits."""
+def write_csv(path: str | Path, columns: dict[str, np.ndarray], units: dict[str, str] | None = None) -> Path:
+    """Writes equal-length columns as CSV, atomically; floats with 9 significant digits. A
+    column with a unit in ``units`` is headed ``name_unit`` (``x`` in m: ``x_m``; mps is m/s)."""
     lengths = {len(v) for v in columns.values()}
     if len(lengths) != 1:
         raise ValueError(f"columns differ in length: {sorted(lengths)}")
+    units = units or {}
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(columns)
+    writer.writerow([f"{name}_{units[name]}" if name in units and not name.endswith(f"_{units[name]}") else name
+                     for name in columns])
     for row in zip(*columns.values()):
         writer.writerow([f"{v:.9g}" if isinstance(v, (float, np.floating)) else v for v in row])
     return write_text_atomic(path, buf.getvalue())

@@ -21,7 +21,8 @@ def write_tum(path: str | Path, stamps, poses: list[Pose2], z_m=None) -> Path:
         f"{t:.6f} {p.x:.6f} {p.y:.6f} {h:.6f} 0 0 {math.sin(p.psi / 2):.9f} {math.cos(p.psi / 2):.9f}"
         for t, p, h in zip(stamps, poses, z)
     ]
-    return write_text_atomic(path, "\n".join(lines) + ("\n" if lines else ""))
+    header = "# timestamp_s x_m y_m z_m qx qy qz qw (rotornav frame: x, y level, z up; the rotation about z by the heading)\n"
+    return write_text_atomic(path, header + "\n".join(lines) + ("\n" if lines else ""))
 
 
 def read_tum(path: str | Path) -> tuple[np.ndarray, list[Pose2]]:
