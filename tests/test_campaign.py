@@ -126,7 +126,9 @@ def test_resume_after_a_stop_ends_as_an_uninterrupted_campaign(tmp_path):
     assert len(kept) == 2  # what finished is on disk
     with open(tmp_path / "cut" / "results.jsonl", "a") as f:
         f.write('{"id": "half a line')  # a write cut short by the stop
-    resumed = run_campaign(tiny(), tmp_path / "cut", "local", workers=2)
+    told = []
+    resumed = run_campaign(tiny(), tmp_path / "cut", "local", workers=2, resumed=lambda done, todo: told.append((done, todo)))
+    assert told == [(2, 2)]  # the resume says what was done and what is left
     assert len(resumed) == 4
     assert sorted(map(json.dumps, map(comparable, resumed))) == sorted(map(json.dumps, map(comparable, whole)))
     assert len(read_results(tmp_path / "cut" / "results.jsonl")) == 4  # nothing ran twice
@@ -154,6 +156,7 @@ def test_sigint_keeps_finished_results(tmp_path):
     assert len({r["id"] for r in kept}) == len(kept)
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
+    assert f"resume    {len(kept)} done, {40 - len(kept)} to run" in done.stdout
     again = read_results(results)
     assert len(again) == 40 and {r["id"] for r in kept} <= {r["id"] for r in again}
 

@@ -277,10 +277,11 @@ class _FolderLock:
 
 def run_campaign(campaign: Campaign, out: str | Path, engine: str = "local", workers: int | None = None,
                  address: str | None = None, progress: Callable[[int, int, Counter], None] | None = None,
-                 warn: Callable[[str], None] | None = None) -> list[dict]:
+                 warn: Callable[[str], None] | None = None, resumed: Callable[[int, int], None] | None = None) -> list[dict]:
     """Runs what ``out/results.jsonl`` does not hold yet and returns every record. Ray is
     connected (or started) before anything is written; the folder is locked for the run;
-    ``warn`` hears of result lines skipped as unreadable."""
+    ``warn`` hears of result lines skipped as unreadable; ``resumed(done, to_run)`` of a
+    campaign that some missions of had already finished."""
     runs = campaign.runs()
     if engine not in ("local", "ray"):
         raise CampaignError(f"engine must be local or ray, got {engine!r}")
@@ -291,18 +292,20 @@ def run_campaign(campaign: Campaign, out: str | Path, engine: str = "local", wor
     out.mkdir(parents=True, exist_ok=True)
     lock = _FolderLock(out)
     try:
-        return _run_locked(runs, out, ray, workers, progress, warn)
+        return _run_locked(runs, out, ray, workers, progress, warn, resumed)
     finally:
         lock.release()
 
 
-def _run_locked(runs: list[dict], out: Path, ray, workers: int | None, progress, warn) -> list[dict]:
+def _run_locked(runs: list[dict], out: Path, ray, workers: int | None, progress, warn, resumed) -> list[dict]:
     results_path = out / "results.jsonl"
     done = {r["id"]: r for r in read_results(results_path, warn)}
     todo = [r for r in runs if r["id"] not in done]
     wanted = {r["id"] for r in runs}
     counts = Counter(r["outcome"] for r in done.values() if r["id"] in wanted)
     total, finished = len(runs), len(runs) - len(todo)
+    if finished and resumed:
+        resumed(finished, len(todo))
     append = _Appender(results_path)
     from concurrent.futures.process import BrokenProcessPool
 

@@ -803,7 +803,8 @@ def campaign(
 
     try:
         records = run_campaign(spec, out, engine, workers, address, progress,
-                               warn=lambda text: typer.secho(f"warning   {text}", fg=typer.colors.YELLOW, err=True))
+                               warn=lambda text: typer.secho(f"warning   {text}", fg=typer.colors.YELLOW, err=True),
+                               resumed=lambda done, todo: typer.echo(f"resume    {done} done, {todo} to run (from {out}/results.jsonl)"))
     except CampaignError as error:
         _fail(str(error))
     except KeyboardInterrupt:
