@@ -224,7 +224,7 @@ def test_bench_writes_json(tmp_path):
     assert all(v > 0 for v in result["figures"].values())
     assert result["details"]["laser_scan_ms"]["runs"] == 3 and result["machine"]["cores"] >= 1
     r = runner.invoke(app, ["bench", "--only", "nope"])
-    assert r.exit_code == 2 and "unknown benchmark" in r.output
+    assert r.exit_code == 2 and "'nope' is not one of 'laser_scan_ms'" in " ".join(r.output.replace("│", " ").split())
 
 
 def test_bench_against_times_both_settings_in_turn(tmp_path):
@@ -404,7 +404,7 @@ def test_trim_bad_input_is_named():
     r = runner.invoke(app, ["trim", "--speed", "-2"])
     assert r.exit_code == 2 and "trim speed must be" in r.output
     r = runner.invoke(app, ["trim", "--stabilizer", "gyro"])
-    assert r.exit_code == 2 and "vehicle.stabilizer" in r.output
+    assert r.exit_code == 2 and "'gyro' is not one of 'off', 'damping', 'hold'" in " ".join(r.output.replace("│", " ").split())
 
 
 def test_maneuver_writes_csv_metrics_and_figure(tmp_path):
@@ -439,7 +439,7 @@ def test_maneuver_beyond_the_vehicle_says_which_control(tmp_path):
     assert "cannot fly this slalom" in r.output and "theta1c at its limit first at t = " in r.output
     assert (out / "maneuver.csv").exists() and (out / "metrics.json").exists()  # what was computed is kept
     r = runner.invoke(app, ["maneuver", "loop"])
-    assert r.exit_code == 2 and "unknown manoeuvre 'loop'" in r.output
+    assert r.exit_code == 2 and "'loop' is not one of 'slalom', 'pirouette'" in " ".join(r.output.replace("│", " ").split())
 
 
 def test_fly_writes_every_output_and_repeats_itself(tmp_path):
@@ -525,3 +525,26 @@ def test_animation_writes_mp4_with_ffmpeg(tmp_path):
     result = fly_mission(world, world.start, world.goal, seed=0)
     path = animate_flight(world, result, tmp_path / "f.mp4", 0.276)
     assert path.read_bytes()[4:8] == b"ftyp"  # an MP4 container
+
+
+def test_help_lists_fly_first_gives_each_command_an_example_that_parses_and_shows_no_bool_type():
+    import re
+
+    import typer.main
+
+    from rotornav.cli import COMMAND_ORDER
+
+    group = typer.main.get_command(app)
+    top = runner.invoke(app, ["--help"], env={"COLUMNS": "120"}).output
+    listed = [line.split()[1] for line in top.splitlines() if re.match(r"^│ [a-z]+ ", line) and line.split()[1] in group.commands]
+    assert listed == list(COMMAND_ORDER) and set(listed) == set(group.commands)
+    assert "<bool>" not in top
+    for name, command in group.commands.items():
+        text = runner.invoke(app, [name, "--help"], env={"COLUMNS": "250"}).output
+        assert "<bool>" not in text, name  # a flag takes no value
+        example = re.search(r"Example: (rotornav [^\n]+)", text)
+        assert example, f"rotornav {name} --help has no example"
+        words = example.group(1).split(">")[0].split()
+        assert words[1] == name
+        # The example's options exist and its values pass their checks (parsed, not run).
+        command.make_context(name, words[2:])

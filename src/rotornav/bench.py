@@ -103,6 +103,9 @@ def _slam_inputs(world, laser, poses, rng: np.random.Generator):
     return fresh, offsets
 
 
+FIGURES: tuple[str, ...] = ("laser_scan_ms", "virtual_scan_ms", "grid_integrate_ms", "slam_update_ms", "slam_update_large_ms",
+                            "astar_replan_ms", "field_step_ms", "is_step_ms", "is_step_linear_ms", "is_step_nonlinear_ms",
+                            "heli_10s_ms")  # the timed cases of run(), in its order
 OPT_IN = {"slam_update_large_ms"}  # a minute to set up: run only when named (--only)
 
 
@@ -174,6 +177,7 @@ def run(runs: int = 500, only: list[str] | None = None, progress: Callable[[str]
         # 10 s of hover on the nonlinear model, RK4 at the simulator's default step.
         "heli_10s_ms": lambda i: heli.simulate(hover.state, sim_controls, sim_dt, 1),
     }
+    assert tuple(cases) == FIGURES, "FIGURES lists run()'s cases"
     unknown = sorted(set(only or []) - set(cases))
     if unknown:
         raise ValueError(f"unknown benchmark(s) {', '.join(unknown)}; choose from {', '.join(cases)}")

@@ -3,33 +3,86 @@
 from __future__ import annotations
 
 import math
+from enum import Enum
 from pathlib import Path
-from typing import Optional
+from typing import Literal, Optional
 
 import typer
+from typer.core import TyperCommand, TyperGroup
 
+from rotornav.bench import FIGURES
 from rotornav.config import (
     WORLD_KINDS,
     ConfigError,
     Settings,
     load_settings,
     planner_margin_m,
+    preset_names,
     settings_from_dict,
 )
+from rotornav.maneuvers import MANEUVERS
 from rotornav.files import json_text, write_text_atomic
 from rotornav.io.runs import final_place, finish_run_dirs
 
 
+# The commands as --help lists them: by how often a user reaches for each, the main job first.
+COMMAND_ORDER: tuple[str, ...] = ("fly", "world", "plan", "slam", "campaign", "maneuver", "trim", "linearize", "config", "bench")
+
+# The choices the options take, listed by --help and checked before a command runs.
+Motion = Literal["velocity", "translation", "previous"]
+Stabilizer = Literal["off", "damping", "hold"]
+ControlModel = Literal["linear-aero", "linear", "nonlinear"]
+Maneuver = Literal[MANEUVERS]
+PresetName = Literal[tuple(preset_names())]
+LogPreset = Literal[("auto", "defaults", *preset_names())]
+BenchFigure = Enum("BenchFigure", {name: name for name in FIGURES}, type=str)  # typer takes no list of Literal
+
+
+def _bare_flags(params) -> None:
+    """A flag takes no value: --help shows no type beside it (typer prints <bool>)."""
+    for param in params:
+        if getattr(param, "is_flag", False):
+            param.metavar = ""
+
+
+class _Command(TyperCommand):
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        _bare_flags(self.params)
+
+    def get_help_option(self, ctx):
+        option = super().get_help_option(ctx)
+        _bare_flags([option] if option is not None else [])
+        return option
+
+
+class _Group(TyperGroup):
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        _bare_flags(self.params)
+
+    def get_help_option(self, ctx):
+        option = super().get_help_option(ctx)
+        _bare_flags([option] if option is not None else [])
+        return option
+
+    def list_commands(self, ctx) -> list[str]:
+        names = super().list_commands(ctx)
+        return sorted(names, key=lambda n: COMMAND_ORDER.index(n) if n in COMMAND_ORDER else len(COMMAND_ORDER))
+
+
 class _Cli(typer.Typer):
     """A Typer whose every command turns a failure into one line on stderr and exit status 2
-    (see _one_error_path); ``rotornav --debug COMMAND`` shows the traceback instead."""
+    (see _one_error_path); ``rotornav --debug COMMAND`` shows the traceback instead. --help
+    lists the commands in COMMAND_ORDER, and flags without a type."""
 
     def command(self, *args, **kwargs):
-        register = super().command(*args, **kwargs)
+        register = super().command(*args, cls=_Command, **kwargs)
         return lambda fn: register(_one_error_path(fn))
 
 
 app = _Cli(
+    cls=_Group,
     help=(
         "rotornav: a rotary-wing MAV flies itself to a target inside an unknown building, "
         "with one 2D laser as its only sensor. Each command below has its own --help."
@@ -112,7 +165,7 @@ def _need_bags() -> None:
         _fail("--bag needs the 'bags' extra: pip install 'rotornav[bags]'")
 
 
-PRESET_HELP = "Named settings under --config: paper, recorded-log, utm30lx (see rotornav config --presets)."
+PRESET_HELP = "Named settings, laid under --config (what each is for: rotornav config --presets)."
 
 
 def _settings(config: Optional[Path], preset: Optional[str] = None, **overrides) -> Settings:
@@ -155,7 +208,7 @@ def main(
 @app.command()
 def config(
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file to validate and print merged with the defaults."),
-    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP),
+    preset: Optional[PresetName] = typer.Option(None, "--preset", help=PRESET_HELP),
     plain: bool = typer.Option(False, "--plain", help="Plain YAML without the explanatory comments."),
     presets: bool = typer.Option(False, "--presets", help="List the named presets and what each is for."),
 ) -> None:
@@ -163,6 +216,8 @@ def config(
 
     Save the output, edit it, and pass it to any command with --config FILE; a named preset
     is chosen with --preset NAME (the measurements behind each default: docs/settings_notes.md).
+
+    Example: rotornav config --plain > my.yaml
     """
     if presets:
         from rotornav.config import preset_names, preset_summary
@@ -202,7 +257,7 @@ def world(
     resolution_m: Optional[float] = typer.Option(None, "--resolution", help=f"Pixel size of world.pgm, m {_default('world.map_resolution_m')}.", rich_help_panel="Output"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file.", rich_help_panel="Settings"),
-    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
+    preset: Optional[PresetName] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
 ) -> None:
     """Build a world (generate or load it) and write its map and picture.
 
@@ -248,12 +303,12 @@ def slam(
     topic: Optional[str] = typer.Option(None, "--topic", help="LaserScan topic of a bag (needed when it has several).", rich_help_panel="Input"),
     range_max_m: Optional[float] = typer.Option(None, "--range-max", help="Readings at or beyond this are no return, m [CARMEN default: found from the log].", rich_help_panel="Input"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
-    motion: str = typer.Option("velocity", "--motion", help="Guess of each scan: velocity (the default: moved on by the last motion, turn included), translation (moved on by the last displacement) or previous (the last matched pose).", rich_help_panel="Input"),
+    motion: Motion = typer.Option("velocity", "--motion", help="Guess of each scan: velocity (moved on by the last motion, turn included), translation (moved on by the last displacement) or previous (the last matched pose).", rich_help_panel="Input"),
     map_resolution_m: Optional[float] = typer.Option(None, "--map-resolution", help="Pixel size of map.pgm, m [default: the grid cell].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings laid over --preset (see `rotornav config`).", rich_help_panel="Settings"),
     submaps: Optional[int] = typer.Option(None, "--submaps", min=0, help=f"Global SLAM: scans in each submap, with loop closures and a pose graph; 0: one map, as the paper's {_default('slam.graph.submap_scans')}.", rich_help_panel="Settings"),
     bag: bool = typer.Option(False, "--bag", help="Also write slam_bag/, a ROS 2 bag (MCAP) of the run: the scans, the estimate's /tf, the map (extra 'bags').", rich_help_panel="Output"),
-    preset: str = typer.Option("auto", "--preset", help="auto (chosen from the log: recorded-log for sparse, key-framed logs, else the defaults), defaults, or a name: " + PRESET_HELP.split(": ", 1)[1], rich_help_panel="Settings"),
+    preset: LogPreset = typer.Option("auto", "--preset", help="auto: chosen from the log (recorded-log for sparse, key-framed logs, else the defaults); defaults; or a named preset (rotornav config --presets)", rich_help_panel="Settings"),
 ) -> None:
     """Run the laser-only SLAM on a recorded log and write the trajectory, the map and figures.
 
@@ -265,6 +320,8 @@ def slam(
     marks the free space too, and graph.g2o holds the graph.
     Where the log carries reference poses (CARMEN's corrected logs do), also writes
     reference.tum and evaluation.json (ATE after a rigid alignment, RPE between scans).
+
+    Example: rotornav slam intel-corrected.log.gz --submaps 30 --bag
     """
     from rich.progress import (
         BarColumn,
@@ -285,8 +342,6 @@ def slam(
 
     if bag:
         _need_bags()
-    if motion not in ("previous", "translation", "velocity"):
-        _fail(f"--motion {motion!r}: use previous, translation or velocity")
     if range_max_m is not None and not (0 < range_max_m <= MAX_RANGE_M):
         _fail(f"--range-max must be a positive number of metres up to {MAX_RANGE_M:g}, got {range_max_m}")
     if map_resolution_m is not None and not (0 < map_resolution_m < math.inf):
@@ -434,7 +489,7 @@ def plan(
     seed: int = typer.Option(0, "--seed", min=0, help="Seed of the laser noise (with --explore).", rich_help_panel="Mode"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file.", rich_help_panel="Settings"),
-    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
+    preset: Optional[PresetName] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
 ) -> None:
     """Plan a flight with A* and the potential field, on the known map or exploring.
 
@@ -442,6 +497,8 @@ def plan(
     cells, field trajectory). With --explore, a point vehicle with perfect position and
     the laser flies the plan in the unknown world, mapping as it goes and replanning, and
     writes flown.tum, summary.json and explore.png (three snapshots, as the paper's Fig. 7a).
+
+    Example: rotornav plan --world maze --world-seed 1 --explore
     """
     import numpy as np
 
@@ -501,9 +558,9 @@ def _trim_or_fail(heli, speed: float):
 def trim_cmd(
     speed: float = typer.Option(0.0, "--speed", help="Forward speed of the level flight, m/s (0: hover)."),
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
-    stabilizer: Optional[str] = typer.Option(None, "--stabilizer", help=f"off, damping or hold {_default('vehicle.stabilizer')}."),
+    stabilizer: Optional[Stabilizer] = typer.Option(None, "--stabilizer", help=f"The attitude stabiliser: none, rate gyros, or rate and attitude feedback {_default('vehicle.stabilizer')}."),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (`vehicle.*` are the helicopter's parameters)."),
-    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP),
+    preset: Optional[PresetName] = typer.Option(None, "--preset", help=PRESET_HELP),
 ) -> None:
     """Trim the helicopter in hover or steady level flight.
 
@@ -511,6 +568,8 @@ def trim_cmd(
     velocity (and momentum theory's for the same thrust), rotor torque and power, and the
     tail-rotor thrust. Pitch > 0 is nose up, roll > 0 right side down; beta1c > 0 tilts
     the disc forward, beta1s > 0 to the right.
+
+    Example: rotornav trim --speed 8
     """
     _, heli = _heli_settings(config, preset, stabilizer)
     summary = _trim_or_fail(heli, speed).summary(heli)
@@ -534,15 +593,17 @@ def trim_cmd(
 def linearize(
     speed: float = typer.Option(0.0, "--speed", help="Forward speed of the trim point, m/s (0: hover)."),
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
-    stabilizer: Optional[str] = typer.Option(None, "--stabilizer", help=f"off, damping or hold {_default('vehicle.stabilizer')}."),
+    stabilizer: Optional[Stabilizer] = typer.Option(None, "--stabilizer", help=f"The attitude stabiliser: none, rate gyros, or rate and attitude feedback {_default('vehicle.stabilizer')}."),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file."),
-    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP),
+    preset: Optional[PresetName] = typer.Option(None, "--preset", help=PRESET_HELP),
 ) -> None:
     """The linear model about a trim point (the paper's eq. 7): A, B, C and the eigenvalues.
 
     States u, v, w, p, q, r, psi, theta, phi (flight-dynamics frames: body x forward, y
     right, z down); controls theta0, theta1c, theta1s, theta_tr (rad); outputs the earth
     velocity and the heading. The flapping is quasi-steady.
+
+    Example: rotornav linearize --speed 4 --json
     """
     from rotornav.config import CONTROL_NAMES
     from rotornav.vehicle.linearize import LINEAR_STATES, OUTPUTS
@@ -573,14 +634,14 @@ def linearize(
 
 @app.command()
 def maneuver(
-    name: str = typer.Argument(..., help="slalom or pirouette."),
+    name: Maneuver = typer.Argument(..., metavar="MANEUVER", help="The ADS-33 course to fly.", show_default=False),
     wind: Optional[float] = typer.Option(None, "--wind", help=f"Gusts, one sigma per earth axis each command step, m/s (paper: 0.2) {_default('maneuver.wind_sigma_mps')}.", rich_help_panel="Disturbances"),
     command_noise: Optional[float] = typer.Option(None, "--command-noise", help=f"Command noise, one sigma, as a fraction of each command (paper: 0.02) {_default('maneuver.command_noise')}.", rich_help_panel="Disturbances"),
     seed: int = typer.Option(0, "--seed", min=0, help="Seed of the disturbances.", rich_help_panel="Disturbances"),
-    model: Optional[str] = typer.Option(None, "--model", help=f"Model the inverse simulation integrates: linear-aero, linear or nonlinear {_default('control.model')}.", rich_help_panel="Controller"),
+    model: Optional[ControlModel] = typer.Option(None, "--model", help=f"Model the inverse simulation integrates {_default('control.model')}.", rich_help_panel="Controller"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (`maneuver.slalom.*`, `maneuver.pirouette.*` size the courses).", rich_help_panel="Settings"),
-    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
+    preset: Optional[PresetName] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
 ) -> None:
     """Fly an ADS-33 manoeuvre: commands by inverse simulation, flown on the nonlinear model.
 
@@ -588,18 +649,18 @@ def maneuver(
     computed and applied commands; attitudes; flapping; wind), metrics.json (tracking
     errors and the Froude-scaled ADS-33 desired-performance checks) and maneuver.png (as
     the paper's Fig. 5 and 6). Exit status 1 when the vehicle could not fly it.
+
+    Example: rotornav maneuver pirouette --wind 0.2 --command-noise 0.02
     """
     import numpy as np
 
     from rotornav.control import InverseSimulation
     from rotornav.io.runs import make_run_dir
     from rotornav.io.tables import write_csv
-    from rotornav.maneuvers import MANEUVER_UNITS, MANEUVERS, fly, metrics, trajectory
+    from rotornav.maneuvers import MANEUVER_UNITS, fly, metrics, trajectory
     from rotornav.vehicle import TrimError
     from rotornav.viz import plot_maneuver
 
-    if name not in MANEUVERS:
-        _fail(f"unknown manoeuvre {name!r}; choose from {', '.join(MANEUVERS)}")
     settings = _settings(config, preset, maneuver__wind_sigma_mps=wind, maneuver__command_noise=command_noise, control__model=model)
     try:
         traj = trajectory(name, settings)
@@ -654,7 +715,7 @@ def fly(
     bag: bool = typer.Option(False, "--bag", help="Also write flight_bag/, a ROS 2 bag (MCAP) of the flight for ros2 bag play, RViz and Foxglove (extra 'bags').", rich_help_panel="Output"),
     out: Optional[Path] = typer.Option(None, "--out", help="Output folder [default: a dated folder under runs/].", rich_help_panel="Output"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file (`mission.*` for rates, regimes and disturbances).", rich_help_panel="Settings"),
-    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
+    preset: Optional[PresetName] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
 ) -> None:
     """Fly the helicopter to the goal through a building it does not know: the whole system.
 
@@ -662,8 +723,10 @@ def fly(
     disturbed nonlinear helicopter. Writes summary.json, true.tum, estimated.tum,
     telemetry.csv, the SLAM map (map.yaml, map.pgm), the true world (world.yaml,
     world.pgm), config.yaml and the figures flight.png, commands.png, errors.png (and, with
-    --animate, flight.mp4 where ffmpeg is present, else flight.gif). Exit status 1 unless the goal is reached or proved
-    unreachable.
+    --animate, flight.mp4 where ffmpeg is present, else flight.gif; with --bag, flight_bag/).
+    Exit status 1 unless the goal is reached or proved unreachable.
+
+    Example: rotornav fly --world maze --world-seed 2 --bag
     """
     import sys
 
@@ -755,12 +818,12 @@ def campaign(
     world_seeds: str = typer.Option("0", "--world-seeds", help="World seeds: a range 0..9 or a list 1,4,7.", rich_help_panel="What to vary"),
     seeds: str = typer.Option("0", "--seeds", help="Flight seeds: a range or a list.", rich_help_panel="What to vary"),
     sets: Optional[list[str]] = typer.Option(None, "--set", help="KEY=V1,V2,... for any setting by its dotted name (repeatable).", rich_help_panel="What to vary"),
-    engine: str = typer.Option("local", "--engine", help="local (a pool of processes) or ray.", rich_help_panel="Engine"),
+    engine: Literal["local", "ray"] = typer.Option("local", "--engine", help="A pool of processes on this machine, or a Ray cluster.", rich_help_panel="Engine"),
     workers: Optional[int] = typer.Option(None, "--workers", min=1, help="Processes for the local engine [the number of cores].", rich_help_panel="Engine"),
     address: Optional[str] = typer.Option(None, "--address", help="Ray cluster address [start a local Ray].", rich_help_panel="Engine"),
     time_limit: float = typer.Option(600.0, "--time-limit-s", min=0, help="A mission running longer is recorded as failed, s (0: none).", rich_help_panel="Engine"),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML settings file the --set values are laid over.", rich_help_panel="Settings"),
-    preset: Optional[str] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
+    preset: Optional[PresetName] = typer.Option(None, "--preset", help=PRESET_HELP, rich_help_panel="Settings"),
 ) -> None:
     """Run many missions: every world x world seed x seed x setting value.
 
@@ -775,6 +838,8 @@ def campaign(
     paired.csv: the SLAM RMS and largest-error ratios as geometric means of the pairs'
     ratios with their standard errors). A change of a few per cent is lost between the
     medians of missions that differ several times over, and shows in the pairs.
+
+    Example: rotornav campaign --worlds office,maze --world-seeds 0..4 --seeds 0,1 --set mission.slam_rate_hz=2,5 --out runs/rates
     """
     from rotornav.campaign import Campaign, CampaignError, parse_sets, parse_values, run_campaign, write_summary
 
@@ -820,12 +885,15 @@ def campaign(
 def bench(
     json_path: Optional[Path] = typer.Option(None, "--json", help="Also write the figures as JSON to this file."),
     runs: int = typer.Option(500, "--runs", min=1, help="Timed calls per figure (the median is reported)."),
-    only: Optional[list[str]] = typer.Option(None, "--only", help="Run only this figure (repeatable)."),
+    only: Optional[list[BenchFigure]] = typer.Option(None, "--only", help="Run only this figure (repeatable; slam_update_large_ms runs only when named)."),
     against: Optional[Path] = typer.Option(
         None, "--against", help="Instead, time slam_update_ms with the defaults and with this YAML settings file's "
         "slam and grid settings, in turn on the same scans (a machine whose speed drifts slows both alike)."),
 ) -> None:
-    """Time the hot paths (laser, grid, SLAM, A*, field, inverse simulation, helicopter): medians in ms."""
+    """Time the hot paths (laser, grid, SLAM, A*, field, inverse simulation, helicopter): medians in ms.
+
+    Example: rotornav bench --only slam_update_ms --json bench.json
+    """
     from rotornav import bench as benchmarks
 
     progress = lambda name: typer.echo(f"{name} ...", err=True)  # noqa: E731
@@ -842,7 +910,7 @@ def bench(
                    f"({runs} runs each)")
     else:
         try:
-            result = benchmarks.run(runs, only, progress=lambda name: progress(f"timing {name}"))
+            result = benchmarks.run(runs, [f.value for f in only or []], progress=lambda name: progress(f"timing {name}"))
         except ValueError as error:
             _fail(str(error))
         typer.echo(benchmarks.format_table(result))
