@@ -45,7 +45,9 @@ def _bare_flags(params) -> None:
             param.metavar = ""
 
 
-class _Command(TyperCommand):
+class _BareFlags:
+    """Mixed into a click command: its flags, --help too, show no type."""
+
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         _bare_flags(self.params)
@@ -56,16 +58,11 @@ class _Command(TyperCommand):
         return option
 
 
-class _Group(TyperGroup):
-    def __init__(self, *args, **kwargs) -> None:
-        super().__init__(*args, **kwargs)
-        _bare_flags(self.params)
+class _Command(_BareFlags, TyperCommand):
+    pass
 
-    def get_help_option(self, ctx):
-        option = super().get_help_option(ctx)
-        _bare_flags([option] if option is not None else [])
-        return option
 
+class _Group(_BareFlags, TyperGroup):
     def list_commands(self, ctx) -> list[str]:
         names = super().list_commands(ctx)
         return sorted(names, key=lambda n: COMMAND_ORDER.index(n) if n in COMMAND_ORDER else len(COMMAND_ORDER))
