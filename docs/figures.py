@@ -1,5 +1,5 @@
 """Regenerates every figure in docs/ (and so the README's), each from the command and seed
-written beside it here. The commands are the ones the README shows; each runs into a scratch
+written beside it here. The commands are the ones the README and docs/ show; each runs into a scratch
 folder and its PNG is copied into docs/ under the figure's name.
 
     python docs/figures.py                 # every figure (about 10 minutes on 2 cores)
