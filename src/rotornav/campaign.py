@@ -556,7 +556,7 @@ def write_summary(records: list[dict], campaign: Campaign, out: str | Path) -> d
     from rotornav.viz.campaign_plot import plot_errors_distribution, plot_success
 
     paths["success"] = plot_success(rows, out / "success.png")
-    paths["errors"] = plot_errors_distribution(records, varied(campaign)[0], out / "errors.png")
+    paths["errors"] = plot_errors_distribution(records, varied(campaign), out / "errors.png")
     return paths
 
 

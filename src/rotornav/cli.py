@@ -654,7 +654,7 @@ def maneuver(
     from rotornav.control import InverseSimulation
     from rotornav.io.runs import make_run_dir
     from rotornav.io.tables import write_csv
-    from rotornav.maneuvers import MANEUVER_UNITS, fly, metrics, trajectory
+    from rotornav.maneuvers import MANEUVER_UNITS, fly, metrics, tolerance_bands, trajectory
     from rotornav.vehicle import TrimError
     from rotornav.viz import plot_maneuver
 
@@ -684,7 +684,8 @@ def maneuver(
     parts += [f"command noise {ms.command_noise_deg:g} deg"] if ms.command_noise_deg else []
     disturbed = ", " + ", ".join(parts) if parts else ", no disturbances"
     plot_maneuver(flight.table(), folder / "maneuver.png",
-                  f"{name}: inverse simulation ({settings.control.model} model) flown on the nonlinear model{disturbed}")
+                  f"{name}: inverse simulation ({settings.control.model} model) flown on the nonlinear model{disturbed}",
+                  tolerance_bands(traj, settings))
     typer.echo(f"{name:9s} position error RMS {m['position_rms_m'] * 100:.2f} cm, max {m['position_max_m'] * 100:.2f} cm; "
                f"heading RMS {m['heading_rms_deg']:.2f} deg, max {m['heading_max_deg']:.2f} deg")
     for key, check in m["ads33"].items():
@@ -774,7 +775,7 @@ def fly(
     write_world_map(w, folder / "world.yaml", settings.world.map_resolution_m)
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
     radius = settings.vehicle.radius_m
-    plot_flight(w, result, folder / "flight.png", radius)
+    plot_flight(w, result, folder / "flight.png", radius, settings.planner.obstacle_hits)
     plot_commands(T, folder / "commands.png")
     plot_errors(result, folder / "errors.png")
     written = ["summary.json", "true.tum", "estimated.tum", "telemetry.csv", "map.yaml", "map.pgm", "world.yaml",
@@ -783,7 +784,7 @@ def fly(
         import shutil
 
         name = "flight.mp4" if shutil.which("ffmpeg") else "flight.gif"  # mp4 where ffmpeg is present
-        animate_flight(w, result, folder / name, radius)
+        animate_flight(w, result, folder / name, radius, settings.planner.obstacle_hits)
         written.append(name)
     if bag:
         from rotornav.io.bags import write_run_bag

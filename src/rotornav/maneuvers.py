@@ -226,6 +226,18 @@ def _alternations(u: np.ndarray, floor_deg: float = 0.05) -> int:
     return best
 
 
+def tolerance_bands(traj: Trajectory, settings: Settings) -> dict:
+    """The ADS-33 desired-performance tolerances a figure draws around ``traj`` (Froude-scaled,
+    m and deg): slalom ``track_m`` and ``altitude_m``; pirouette ``circle_m`` about
+    ``radius_m`` round ``center``, ``altitude_m`` and ``heading_deg``."""
+    if traj.name == "slalom":
+        s = settings.maneuver.slalom
+        return {"track_m": s.track_tolerance_m, "altitude_m": s.altitude_tolerance_m}
+    p = settings.maneuver.pirouette
+    return {"circle_m": p.circle_tolerance_m, "radius_m": p.radius_m, "center": traj.center,
+            "altitude_m": p.altitude_tolerance_m, "heading_deg": p.heading_tolerance_deg}
+
+
 def metrics(flight: Flight, settings: Settings) -> dict:
     """Tracking errors against the desired trajectory and the ADS-33 desired-performance
     checks (Froude-scaled), over every sample of the flight."""
@@ -288,4 +300,4 @@ def metrics(flight: Flight, settings: Settings) -> dict:
     return out
 
 
-__all__ = ["Flight", "MANEUVER_UNITS", "MANEUVERS", "Trajectory", "fly", "metrics", "pirouette", "slalom", "trajectory"]
+__all__ = ["Flight", "MANEUVER_UNITS", "MANEUVERS", "Trajectory", "fly", "metrics", "pirouette", "slalom", "tolerance_bands", "trajectory"]

@@ -10,9 +10,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
 
 from rotornav.geometry import wrap_angle  # noqa: E402
+from rotornav.viz import map_style as ms  # noqa: E402
 from rotornav.viz.figure import save_png  # noqa: E402
 
 
@@ -29,38 +29,39 @@ def _chosen(snapshots):
     return [first, middle, last]
 
 
-def draw_snapshot(ax, world, snap, goal, radius_m: float, legend: bool = False) -> None:
-    """The true walls (light), the map seen so far (dark), A* cells, field path, trajectories."""
-    ax.add_collection(LineCollection(world.segments.reshape(-1, 2, 2), colors="0.82", linewidths=1.0))
-    rows, cols = np.nonzero(snap.counts)
-    if len(rows):
-        ax.plot(snap.x0 + (cols + 0.5) * snap.cell_m, snap.y0 + (rows + 0.5) * snap.cell_m, ",", color="k")
-    if len(snap.waypoints):
-        ax.plot(snap.waypoints[:, 0], snap.waypoints[:, 1], ".", color="tab:blue", ms=2, label="A* cells")
-    if len(snap.field_xy):
-        ax.plot(snap.field_xy[:, 0], snap.field_xy[:, 1], "-", color="tab:red", lw=1.5, label="field path")
-    if len(snap.true_xy):
-        ax.plot(snap.true_xy[:, 0], snap.true_xy[:, 1], "-", color="tab:green", lw=1.4, label="true")
-        ax.plot(snap.estimated_xy[:, 0], snap.estimated_xy[:, 1], "--", color="tab:purple", lw=1.0, label="estimated")
-        x, y = snap.true_xy[-1]
-        ax.add_patch(plt.Circle((x, y), radius_m, color="tab:green", alpha=0.35))
-    ax.plot(*goal, "*", color="tab:red", ms=12)
-    xmin, ymin, xmax, ymax = world.bounds
-    ax.set_xlim(xmin - 0.5, xmax + 0.5)
-    ax.set_ylim(ymin - 0.5, ymax + 0.5)
-    ax.set_aspect("equal")
-    ax.set_title(f"t = {snap.time_s:.1f} s: {snap.status}", fontsize=10)
-    if legend:
-        ax.legend(loc="upper right", fontsize=7)
+SNAPSHOT_LAYERS = ("walls", "map", "astar", "field", "true", "estimated", "disc", "start", "goal")
 
 
-def plot_flight(world, result, path: str | Path, radius_m: float) -> Path:
-    """flight.png: three snapshots, as the paper's Fig. 7a."""
-    fig, axes = plt.subplots(3, 1, figsize=(10, 13))
-    for i, (ax, snap) in enumerate(zip(axes, _chosen(result.snapshots))):
-        draw_snapshot(ax, world, snap, result.goal, radius_m, legend=i == 0)
+def draw_snapshot(ax, world, snap, goal, radius_m: float, obstacle_hits: int = 1, start=None,
+                  track: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+    """The map as it was at ``snap``: the true walls (light), the SLAM map's cells hit
+    ``obstacle_hits`` times or more, the A* cells and field path of that plan, the true and
+    estimated paths so far (``track``: (true, estimated) n x 2 instead of the snapshot's),
+    the rotor disc, start and goal."""
+    true_xy, est_xy = track if track is not None else (snap.true_xy, snap.estimated_xy)
+    ms.draw_walls(ax, world)
+    ms.draw_hits(ax, snap.counts, snap.x0, snap.y0, snap.cell_m, obstacle_hits)
+    ms.draw_path(ax, snap.waypoints, "astar")
+    ms.draw_path(ax, snap.field_xy, "field")
+    ms.draw_path(ax, true_xy, "true")
+    ms.draw_path(ax, est_xy, "estimated")
+    if start is not None:
+        ms.draw_start(ax, start.x, start.y, start.psi, radius_m)
+    if len(true_xy):
+        ms.draw_disc(ax, *true_xy[-1], radius_m)
+    ms.draw_goal(ax, *goal)
+    ms.map_axes(ax, world.bounds, title=f"t = {snap.time_s:.1f} s: {snap.status}")
+
+
+def plot_flight(world, result, path: str | Path, radius_m: float, obstacle_hits: int = 1) -> Path:
+    """flight.png: the map and the plan at three moments, as the paper's Fig. 7a."""
+    fig, axes = ms.panels(world.bounds, 3)
+    for ax, snap in zip(axes, _chosen(result.snapshots)):
+        draw_snapshot(ax, world, snap, result.goal, radius_m, obstacle_hits, result.start)
     fig.suptitle(f"{result.world_name}: {result.outcome}, {result.flown_length_m:.1f} m flown in {result.flight_time_s:.1f} s, "
-                 f"{result.replans} replans, {result.hovers} hovers")
+                 f"{result.replans} replans, {result.hovers} hover{'s' if result.hovers != 1 else ''}")
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    ms.legend_below(fig, SNAPSHOT_LAYERS, ncol=5)
     return save_png(fig, path)
 
 
@@ -107,30 +108,31 @@ def plot_errors(result, path: str | Path) -> Path:
     return save_png(fig, path)
 
 
-def animate_flight(world, result, path: str | Path, radius_m: float, fps: int = 10) -> Path:
-    """The true and estimated trajectories growing over the final map, one frame a second
-    of flight: an MP4 where ``path`` ends in .mp4 (needs ffmpeg), else a GIF (Pillow)."""
+def animate_flight(world, result, path: str | Path, radius_m: float, obstacle_hits: int = 1, fps: int = 10) -> Path:
+    """The flight a frame per second of flight time: the map and the plan as they were then,
+    the true and estimated paths growing; an MP4 where ``path`` ends in .mp4 (needs ffmpeg),
+    else a GIF (Pillow)."""
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 
     from rotornav.files import write_bytes_atomic
 
     T = result.telemetry
-    snap = result.snapshots[-1]
-    fig, ax = plt.subplots(figsize=(9, 5))
-    draw_snapshot(ax, world, snap, result.goal, radius_m)
-    true_line, = ax.plot([], [], "-", color="tab:green", lw=1.6)
-    est_line, = ax.plot([], [], "--", color="tab:purple", lw=1.0)
-    disc = plt.Circle((T["x"][0], T["y"][0]), radius_m, color="tab:blue", alpha=0.5)
-    ax.add_patch(disc)
+    snaps = result.snapshots
+    times = np.array([s.time_s for s in snaps])
+    fig, ax = ms.panels(world.bounds, 1, width_in=9.0)
+    ax = ax[0]
     frames = list(range(0, len(T["t"]), 10)) + [len(T["t"]) - 1]
 
     def draw(i):
-        true_line.set_data(T["x"][: i + 1], T["y"][: i + 1])
-        est_line.set_data(T["x_est"][: i + 1], T["y_est"][: i + 1])
-        disc.center = (T["x"][i], T["y"][i])
-        ax.set_title(f"t = {T['t'][i]:.1f} s  {T['regime'][i]}")
-        return true_line, est_line, disc
+        ax.clear()
+        snap = snaps[max(0, int(np.searchsorted(times, T["t"][i], side="right")) - 1)]  # the last plan made by then
+        track = (np.column_stack((T["x"][: i + 1], T["y"][: i + 1])), np.column_stack((T["x_est"][: i + 1], T["y_est"][: i + 1])))
+        draw_snapshot(ax, world, snap, result.goal, radius_m, obstacle_hits, result.start, track)
+        ax.set_title(f"{result.world_name}, t = {T['t'][i]:.1f} s: {T['regime'][i]}", fontsize=10)
+        return ()
 
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    ms.legend_below(fig, SNAPSHOT_LAYERS, ncol=5)
     anim = FuncAnimation(fig, draw, frames=frames, blit=False)
     mp4 = Path(path).suffix == ".mp4"
     tmp = Path(path).with_suffix(".tmp.mp4" if mp4 else ".tmp.gif")

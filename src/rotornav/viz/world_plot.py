@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import matplotlib
@@ -10,40 +9,31 @@ import matplotlib
 matplotlib.use("Agg")  # figures are files; no screen is needed
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
-from matplotlib.patches import Circle  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 
+from rotornav.viz import map_style as ms  # noqa: E402
 from rotornav.viz.figure import save_png  # noqa: E402
 from rotornav.world.world import World  # noqa: E402
 
 
 def draw_world(ax, world: World, radius_m: float | None = None) -> None:
     """Draws walls, start (a disc of the vehicle's radius with a heading arrow) and goal on ``ax``."""
-    ax.add_collection(LineCollection(world.segments.reshape(-1, 2, 2), colors="k", linewidths=1.2, label="walls"))
+    ax.add_collection(LineCollection(world.segments.reshape(-1, 2, 2), colors="k", linewidths=1.0))
     if world.start is not None:
-        s = world.start
-        r = radius_m or 0.276
-        ax.add_patch(Circle((s.x, s.y), r, facecolor="tab:blue", alpha=0.35, edgecolor="tab:blue"))
-        ax.annotate("", xy=(s.x + 2.5 * r * math.cos(s.psi), s.y + 2.5 * r * math.sin(s.psi)), xytext=(s.x, s.y),
-                    arrowprops=dict(arrowstyle="->", color="tab:blue", lw=1.5))
-        ax.plot([], [], "o", color="tab:blue", alpha=0.5, label="start")
+        ms.draw_start(ax, world.start.x, world.start.y, world.start.psi, radius_m or 0.276)
     if world.goal is not None:
-        ax.plot(*world.goal, marker="*", color="tab:red", markersize=14, linestyle="none", label="goal")
+        ms.draw_goal(ax, *world.goal)
     xmin, ymin, xmax, ymax = world.bounds
-    pad = 0.05 * max(xmax - xmin, ymax - ymin, 1.0)
-    ax.set_xlim(xmin - pad, xmax + pad)
-    ax.set_ylim(ymin - pad, ymax + pad)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x east (m)")
-    ax.set_ylabel("y north (m)")
+    ms.map_axes(ax, world.bounds, pad_m=0.02 * max(xmax - xmin, ymax - ymin, 1.0))
+    ax.legend(handles=[Line2D([], [], color="k", lw=1.5, label="walls"),
+                       *ms.legend_handles([k for k, there in (("start", world.start), ("goal", world.goal)) if there is not None])],
+              loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
 
 
 def plot_world(world: World, path: str | Path, radius_m: float | None = None, title: str | None = None) -> Path:
     """Writes a PNG of ``world`` to ``path``."""
-    xmin, ymin, xmax, ymax = world.bounds
-    aspect = (ymax - ymin + 1) / (xmax - xmin + 1)
-    fig, ax = plt.subplots(figsize=(10, max(3.0, min(10.0, 10 * aspect)) + 0.8))
-    draw_world(ax, world, radius_m)
-    ax.set_title(title or f"{world.name}: {len(world)} wall segments")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=8, frameon=False)
-    ax.grid(True, linewidth=0.3, alpha=0.5)
+    fig, axes = ms.panels(world.bounds, 1)
+    draw_world(axes[0], world, radius_m)
+    axes[0].set_title(title or f"{world.name}: {len(world)} wall segments")
+    axes[0].grid(True, linewidth=0.3, alpha=0.5)
     return save_png(fig, path)
