@@ -52,7 +52,6 @@ FIGURES = [
     Figures([[*ROTORNAV, "maneuver", "slalom", "--out", "{out}"]], {"maneuver_slalom": "maneuver.png"}),
     Figures([[*ROTORNAV, "maneuver", "pirouette", "--wind", "0.2", "--command-noise", "0.02", "--seed", "0", "--out", "{out}"]],
             {"maneuver_pirouette": "maneuver.png"}),
-    Figures([[*ROTORNAV, "slam", "{log}", "--out", "{out}"]], {"slam_simulated_log": "map.png"}),
     Figures([[*ROTORNAV, "campaign", "--out", "{out}", *CAMPAIGN]],
             {"campaign_success": "success.png", "campaign_errors": "errors.png"},
             check=[[*ROTORNAV, "campaign", "--out", "{out}", "--worlds", "maze", "--world-seeds", "0", "--seeds", "0",
@@ -74,7 +73,7 @@ FIGURES = [
 
 
 def simulated_log(path: Path) -> Path:
-    """The simulated CARMEN log of slam_simulated_log.png: 400 scans 5 cm apart along a lap
+    """The simulated CARMEN log that --check runs global SLAM on without the shared data: 400 scans 5 cm apart along a lap
     of the default office (seed 0), a 181-beam, 180 deg laser with 3 mm noise (noise seed 0),
     the true poses as the reference."""
     import numpy as np

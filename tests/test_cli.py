@@ -548,3 +548,19 @@ def test_help_lists_fly_first_gives_each_command_an_example_that_parses_and_show
         assert words[1] == name
         # The example's options exist and its values pass their checks (parsed, not run).
         command.make_context(name, words[2:])
+
+
+def test_a_reader_that_stops_reading_loses_no_output_file(tmp_path):
+    # `rotornav world office | head -1`: the pipe closes before the command has printed all;
+    # what it writes to files is still whole, in place, and the exit status is success.
+    import subprocess
+    import sys
+
+    out = tmp_path / "w"
+    proc = subprocess.Popen([sys.executable, "-m", "rotornav.cli", "world", "office", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # the reader is gone before the first line
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err.decode()
+    assert b"Error" not in err and b"error" not in err, err.decode()
+    assert {p.name for p in out.iterdir()} >= {"world.yaml", "world.pgm", "world.png", "config.yaml"}

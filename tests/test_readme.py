@@ -46,37 +46,42 @@ def test_the_readme_is_a_manual_of_at_most_350_lines():
         assert any(c.startswith(f"rotornav {name}") for c in commands), name
 
 
-def test_every_command_in_the_readme_runs(tmp_path):
+@pytest.fixture(scope="module")
+def ran(tmp_path_factory) -> tuple[Path, dict[str, subprocess.CompletedProcess]]:
+    """Every command of the README run once, in order, in one scratch folder: (the folder,
+    each command's completed process)."""
     if not DATA.exists():
         pytest.skip(f"{DATA} is absent: the README's commands read the shared logs")
-    failures, ran = [], 0
+    folder, done = tmp_path_factory.mktemp("readme"), {}
     for command, skip in readme_commands():
         if skip:
             continue
         words = shlex.split(command.replace("../shared/data", str(DATA)))
         redirect = words.index(">") if ">" in words else None
         if redirect is not None:
-            words, target = words[:redirect], tmp_path / words[redirect + 1]
+            words, target = words[:redirect], folder / words[redirect + 1]
         assert words[0] in ("rotornav", "python"), command
         argv = [sys.executable, "-m", "rotornav.cli", *words[1:]] if words[0] == "rotornav" else [sys.executable, *words[1:]]
-        done = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, timeout=300)
-        ran += 1
-        if done.returncode != 0:
-            failures.append(f"{command}: exit {done.returncode}\n{done.stderr[-2000:]}")
-        elif redirect is not None:
-            target.write_text(done.stdout)
+        done[command] = subprocess.run(argv, cwd=folder, capture_output=True, text=True, timeout=300)
+        if redirect is not None and done[command].returncode == 0:
+            target.write_text(done[command].stdout)
+    return folder, done
+
+
+def test_every_command_in_the_readme_runs(ran):
+    folder, done = ran
+    failures = [f"{c}: exit {p.returncode}\n{p.stderr[-2000:]}" for c, p in done.items() if p.returncode != 0]
     assert not failures, "\n\n".join(failures)
-    assert ran >= 10
+    assert len(done) >= 10
     # What the README's commands wrote is there: the bag of the flight, the settings file.
-    assert (tmp_path / "runs" / "maze2" / "flight_bag" / "metadata.yaml").exists()
-    assert "laser:" in (tmp_path / "my.yaml").read_text()
+    assert (folder / "runs" / "maze2" / "flight_bag" / "metadata.yaml").exists()
+    assert "laser:" in (folder / "my.yaml").read_text()
 
 
-def test_the_main_job_prints_what_the_readme_shows(tmp_path):
+def test_the_main_job_prints_what_the_readme_shows(ran):
     shown = [line for line in fenced("text") if line.split(" ", 1)[0] in ("outcome", "flight", "SLAM", "time")]
     assert [line.split()[0] for line in shown] == ["outcome", "flight", "SLAM", "time"]
-    done = subprocess.run([sys.executable, "-m", "rotornav.cli", "fly", "--out", str(tmp_path / "fly")],
-                          capture_output=True, text=True, timeout=300)
+    done = ran[1]["rotornav fly"]  # the set-up command's main job
     assert done.returncode == 0, done.stderr
     printed = {line.split()[0]: line for line in done.stdout.splitlines() if line.strip()}
     # The flight and its SLAM are the same to the digit (one seed, one flight); the wall time is the machine's.

@@ -200,6 +200,36 @@ def main(
 ) -> None:
     """rotornav command line."""
     _debug["on"] = debug
+    import sys
+
+    if not isinstance(sys.stdout, _ReaderMayLeave):
+        sys.stdout = _ReaderMayLeave(sys.stdout)
+
+
+class _ReaderMayLeave:
+    """stdout that a reader may stop reading (``rotornav world office | head -3``): what is
+    printed after is dropped, and the command still finishes its files."""
+
+    def __init__(self, stream) -> None:
+        self._stream, self._gone = stream, False
+
+    def write(self, text: str) -> int:
+        if not self._gone:
+            try:
+                return self._stream.write(text)
+            except BrokenPipeError:
+                self._gone = True
+        return len(text)
+
+    def flush(self) -> None:
+        if not self._gone:
+            try:
+                self._stream.flush()
+            except BrokenPipeError:
+                self._gone = True
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
 
 
 @app.command()
@@ -278,8 +308,8 @@ def world(
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
     xmin, ymin, xmax, ymax = w.bounds
     typer.echo(f"world     {w.name}: {len(w)} wall segments, {xmax - xmin:.2f} x {ymax - ymin:.2f} m")
-    typer.echo(f"start     x={w.start.x:.2f} y={w.start.y:.2f} psi={math.degrees(w.start.psi):.1f} deg")
-    typer.echo(f"goal      x={w.goal[0]:.2f} y={w.goal[1]:.2f}")
+    typer.echo(f"start     x {w.start.x:.2f} m, y {w.start.y:.2f} m, heading {math.degrees(w.start.psi):.1f} deg")
+    typer.echo(f"goal      x {w.goal[0]:.2f} m, y {w.goal[1]:.2f} m")
     if w.doors:
         margin = settings.mission.safety_margin_m
         tight = [d for d in w.doors if not d.passable(settings.vehicle.radius_m, margin)]
@@ -621,7 +651,7 @@ def linearize(
     import numpy as np
 
     with np.printoptions(precision=4, suppress=True, linewidth=160):
-        typer.echo(f"linear model about the trim at {speed:g} m/s; states {', '.join(LINEAR_STATES)}")
+        typer.echo(f"linear model about the trim at {speed:g} m/s; states u, v, w (m/s), p, q, r (rad/s), psi, theta, phi (rad); controls in rad")
         typer.echo(f"A =\n{model.a}\nB (columns {', '.join(CONTROL_NAMES)}) =\n{model.b}\nC =\n{model.c}")
     typer.echo("eigenvalues (1/s):")
     for e in ev:
