@@ -435,7 +435,8 @@ def slam(
     write_text_atomic(folder / "summary.json", json_text(summary) + "\n")
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
     restarts = f", {summary['restarts']} new maps" if summary["restarts"] and "closures" not in summary else ""
-    plot_map(whole_map, folder / "map.png", trajectories, f"{log_path.name}: {summary['matched']}/{summary['scans']} scans matched{restarts}")
+    ate = f", ATE {summary['evaluation']['ate_rms_m']:.2f} m against the reference" if "evaluation" in summary else ""
+    plot_map(whole_map, folder / "map.png", trajectories, f"{log_path.name}: {summary['matched']}/{summary['scans']} scans matched{restarts}{ate}")
     t = summary["time_per_scan_ms"]
     typer.echo(f"scans     {summary['scans']}: matched {summary['matched']} ({100 * summary['matched_fraction']:.1f} %), "
                f"rejected {summary['rejected']}" + (f" ({summary['restarts']} of them started a new {'submap' if 'closures' in summary else 'map'})" if summary["restarts"] else ""))
