@@ -10,7 +10,6 @@ from rotornav import World
 from rotornav.io.map_server import MapFileError, read_map, write_map
 from rotornav.world import load, walls_from_occupancy, write_world_map
 from rotornav.world.movingai import read_movingai
-from conftest import brute_point_distances
 
 
 def sample_points(segments, step):
@@ -66,10 +65,14 @@ def test_map_server_write_then_read_gives_the_same_walls(tmp_path):
     # (map_straighten_px): every original wall point is within one pixel diagonal and that
     # pixel of a loaded wall and back (a symmetric Hausdorff bound).
     bound = res * (math.sqrt(2) + 1.0) + 1e-9
-    p = sample_points(world.segments, res / 4)
-    assert brute_point_distances(back.segments, p[:, 0], p[:, 1]).max() <= bound
-    q = sample_points(back.segments, res / 4)
-    assert brute_point_distances(world.segments, q[:, 0], q[:, 1]).max() <= bound
+    # The distances from a k-d tree (scipy) of the other side's walls sampled every `step`: each
+    # reads at most step / 2 more than the exact distance to the segments, so the bound grows by that.
+    from scipy.spatial import cKDTree
+
+    step = res / 10
+    for ours, theirs in ((world.segments, back.segments), (back.segments, world.segments)):
+        far, _ = cKDTree(sample_points(theirs, step)).query(sample_points(ours, res / 4))
+        assert far.max() <= bound + step / 2
     # And a second round trip of the loaded walls reproduces its own image exactly.
     m1 = read_map(tmp_path / "world.yaml")
     write_map(tmp_path / "again.yaml", m1.occupied, m1.resolution_m, (m1.origin_x, m1.origin_y))
