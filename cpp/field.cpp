@@ -79,16 +79,22 @@ bool segment_clear(const HitGrid& grid, double x0, double y0, double x1, double 
                    std::uint16_t threshold) {
   const double c = grid.cell_m();
   const double ex = x1 - x0, ey = y1 - y0, len2 = ex * ex + ey * ey;
-  bool clear = true;
-  grid.for_each_hit(threshold, cell_floor(std::min(x0, x1) - radius_m, c), cell_floor(std::min(y0, y1) - radius_m, c),
-                    cell_floor(std::max(x0, x1) + radius_m, c), cell_floor(std::max(y0, y1) + radius_m, c),
-                    [&](std::int64_t ix, std::int64_t iy, std::uint16_t) {
-                      if (!clear) return;
-                      const double px = (ix + 0.5) * c - x0, py = (iy + 0.5) * c - y0;
-                      const double t = len2 > 0 ? std::clamp((px * ex + py * ey) / len2, 0.0, 1.0) : 0.0;
-                      if (std::hypot(px - t * ex, py - t * ey) < radius_m) clear = false;
-                    });
-  return clear;
+  // The distance from (px, py), relative to (x0, y0), to the segment.
+  auto distance = [&](double px, double py) {
+    const double t = len2 > 0 ? std::clamp((px * ex + py * ey) / len2, 0.0, 1.0) : 0.0;
+    return std::hypot(px - t * ex, py - t * ey);
+  };
+  // A tile holds a cell centre within radius_m of the segment only if its own centre lies within
+  // radius_m and the half-diagonal of its cell centres: the other tiles of the box are skipped.
+  const double half = 0.5 * (HitGrid::kTile - 1) * c, reach = radius_m + half * std::sqrt(2.0);
+  auto near = [&](std::int64_t bx, std::int64_t by) {
+    return distance((bx + 0.5) * c + half - x0, (by + 0.5) * c + half - y0) <= reach + 1e-9;
+  };
+  return grid.for_each_hit_until(threshold, cell_floor(std::min(x0, x1) - radius_m, c), cell_floor(std::min(y0, y1) - radius_m, c),
+                                 cell_floor(std::max(x0, x1) + radius_m, c), cell_floor(std::max(y0, y1) + radius_m, c), near,
+                                 [&](std::int64_t ix, std::int64_t iy, std::uint16_t) {
+                                   return !(distance((ix + 0.5) * c - x0, (iy + 0.5) * c - y0) < radius_m);  // false: touched
+                                 });
 }
 
 }  // namespace rotornav

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rotornav import OccupancyGrid, Pose2, World
-from rotornav.config import PlannerSettings, Settings
+from rotornav.config import GridSettings, PlannerSettings, Settings
 from rotornav.explore import explore, grid_from_world
 from rotornav.planning import NoPathError, PathPlanner, PotentialField, astar, inflate
 from rotornav.world.movingai import read_movingai
@@ -247,3 +247,30 @@ def test_astar_reads_stray_hits_that_beams_crossed_as_free():
     # On the raw hits (2 = obstacle_hits) the door is shut and the plan goes round the wall.
     round_ = PathPlanner(PlannerSettings(astar_free_space=False), 0.276).step(grid, start, goal)
     assert np.abs(round_.waypoints[:, 1]).max() > 10.0
+
+
+def test_segment_clear_equals_a_brute_force_sweep_of_the_disc():
+    # The fine line-of-sight check skips tiles far from the segment and stops at the first hit;
+    # it must say exactly what checking every hit cell's centre against the segment says.
+    from rotornav.planning.field import segment_clear
+
+    rng = np.random.default_rng(7)
+    for trial in range(40):
+        grid = OccupancyGrid(GridSettings(cell_m=0.05))
+        cells = rng.integers(-150, 150, size=(int(rng.integers(1, 60)), 2))  # negative tiles too
+        counts = rng.integers(1, 4, size=len(cells))
+        for (i, j), n in zip(cells, counts):
+            grid.add_hits((i + 0.5) * 0.05, (j + 0.5) * 0.05, int(n))
+        hit = {}
+        for (i, j), n in zip(cells, counts):
+            hit[(i, j)] = hit.get((i, j), 0) + n
+        centres = np.array([((i + 0.5) * 0.05, (j + 0.5) * 0.05) for (i, j), n in hit.items() if n >= grid.hit_threshold])
+        for _ in range(25):
+            a, b = rng.uniform(-8, 8, 2), rng.uniform(-8, 8, 2)
+            if rng.random() < 0.1:
+                b = a.copy()  # a point: the disc where it stands
+            r = float(rng.uniform(0.05, 1.5))
+            e = b - a
+            t = np.clip(((centres - a) @ e) / max(e @ e, 1e-300), 0, 1) if len(centres) else np.zeros(0)
+            brute = not (len(centres) and (np.hypot(*(centres - a - t[:, None] * e).T) < r).any())
+            assert segment_clear(grid, a, b, r) == brute, (trial, a, b, r)
