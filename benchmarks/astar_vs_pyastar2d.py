@@ -1,6 +1,11 @@
 """rotornav's A* side by side with pyastar2d (PyPI) on the same Moving AI queries.
 
-    pip install pyastar2d && python benchmarks/astar_vs_pyastar2d.py [--queries 200] [--json FILE]
+    pip install pyastar2d && python benchmarks/astar_vs_pyastar2d.py [--queries 200] [--maps A,B] [--no-expansions] [--json FILE]
+
+The default maps are the speed issue's four (maze512-1, random512-25, 64room, den312d); `--maps
+all` adds the other mazes and random maps. The summary line is the geometric mean over the maps
+of pyastar2d's median time over ours (above 1: ours faster). `--no-expansions` skips the count
+of pyastar2d's expansions (a Python copy of its loop, the slow part of a run).
 
 pyastar2d counts a diagonal step as 1 (its weights are per cell) and cuts corners, so it
 solves an easier problem and its lengths differ. The comparison is time per query (all called
@@ -17,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 from pathlib import Path
 
@@ -84,7 +90,8 @@ def pyastar2d_expansions(blocked: np.ndarray, start: tuple, goal: tuple) -> tupl
 
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "movingai"
-MAPS = ["mazes/maze512-1-0", "mazes/maze512-8-0", "mazes/maze512-32-0", "random/random512-10-0", "random/random512-25-0", "random/random512-40-0"]
+MAPS = ["mazes/maze512-1-0", "random/random512-25-0", "rooms/64room_000", "dao/den312d"]
+MORE = ["mazes/maze512-8-0", "mazes/maze512-32-0", "random/random512-10-0", "random/random512-40-0"]
 
 
 def main() -> None:
@@ -92,11 +99,14 @@ def main() -> None:
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--queries", type=int, default=200, help="queries per map (seeded sample)")
+    ap.add_argument("--maps", default="", help="comma-separated map names (as in MAPS), or 'all'")
+    ap.add_argument("--no-expansions", action="store_true", help="time only; do not count pyastar2d's expansions")
     ap.add_argument("--json", help="also write the result to this file")
     args = ap.parse_args()
+    maps = MAPS + MORE if args.maps == "all" else (args.maps.split(",") if args.maps else MAPS)
     rng = np.random.default_rng(0)
     result = {}
-    for name in MAPS:
+    for name in maps:
         blocked = read_movingai(DATA / "maps" / f"{name}.map")
         problems = read_scenarios(DATA / "scen" / f"{name}.map.scen")
         sample = [problems[i] for i in rng.choice(len(problems), min(args.queries, len(problems)), replace=False)]
@@ -119,9 +129,12 @@ def main() -> None:
             theirs_path = pyastar2d.astar_path(weights, s, g, allow_diagonal=True)
             dt = time.perf_counter() - t0
             times["pyastar2d"].append(dt)
-            copy_path, pops = pyastar2d_expansions(blocked, s, g)
-            if copy_path is None or not np.array_equal(copy_path, theirs_path):
-                raise SystemExit(f"{name} {s} -> {g}: the copy of pyastar2d's loop took another path; its count is void")
+            if args.no_expansions:
+                pops = 0
+            else:
+                copy_path, pops = pyastar2d_expansions(blocked, s, g)
+                if copy_path is None or not np.array_equal(copy_path, theirs_path):
+                    raise SystemExit(f"{name} {s} -> {g}: the copy of pyastar2d's loop took another path; its count is void")
             per_node["pyastar2d"].append(dt / max(1, pops))
             expanded["pyastar2d"].append(pops)
         theirs = np.median(times["pyastar2d"])
@@ -133,12 +146,19 @@ def main() -> None:
             r[f"{variant}_ns_per_expanded_node"] = 1e9 * float(np.median(per_node[variant]))
             # Without each call's fixed cost (pyastar2d clears two arrays of the map's size per
             # query): the slope of time over expansions, fitted over the queries.
-            r[f"{variant}_ns_per_expanded_node_slope"] = 1e9 * float(np.polyfit(expanded[variant], times[variant], 1)[0])
+            if variant == "pyastar2d" and args.no_expansions:  # not counted: no per-node figures
+                r["pyastar2d_expanded_median"] = r["pyastar2d_ns_per_expanded_node"] = r["pyastar2d_ns_per_expanded_node_slope"] = math.nan
+            else:
+                r[f"{variant}_ns_per_expanded_node_slope"] = 1e9 * float(np.polyfit(expanded[variant], times[variant], 1)[0])
         print(f"{name:24s} jump points {r['jump_points_ms_median']:7.3f} ms (x{r['jump_points_speedup']:.2f})  "
               f"plain {r['plain_ms_median']:7.3f} ms (x{r['plain_speedup']:.2f}, {r['plain_ns_per_expanded_node']:.0f}/{r['plain_ns_per_expanded_node_slope']:.0f} ns/node)  "
               f"pyastar2d {r['pyastar2d_ms_median']:7.3f} ms ({r['pyastar2d_ns_per_expanded_node']:.0f}/{r['pyastar2d_ns_per_expanded_node_slope']:.0f} ns/node)  "
               f"expanded: plain {r['plain_expanded_median']:.0f}, pyastar2d {r['pyastar2d_expanded_median']:.0f}  "
               f"max length error {worst:.2e}", flush=True)
+    for variant in ("plain", "jump_points"):
+        g = float(np.exp(np.mean([np.log(result[name][f"{variant}_speedup"]) for name in maps])))
+        result[f"{variant}_speedup_geometric_mean"] = g
+        print(f"{variant}: pyastar2d's time over ours, geometric mean over {len(maps)} maps: {g:.2f}")
     text = json.dumps(result, indent=2)
     print(text)
     if args.json:
