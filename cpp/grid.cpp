@@ -132,7 +132,8 @@ void HitGrid::add_sided_hit(std::int64_t ix, std::int64_t iy, double fx, double 
 }
 
 int HitGrid::ray_side_at(const Tile& t, int k, double dx, double dy) {
-  const double sx = t.mean2[0][k], sy = t.mean2[1][k], s = std::hypot(sx, sy);
+  // sqrt, not hypot: the sums are far from overflow, and hypot cost a tenth of a virtual ray.
+  const double sx = t.mean2[0][k], sy = t.mean2[1][k], s = std::sqrt(sx * sx + sy * sy);
   if (!(s > 0.0)) return side_of(t.axis[k], -dx, -dy);
   // The mean axis from its doubled angle by the half-angle formulas, whichever of the two is
   // well conditioned.
