@@ -24,18 +24,30 @@ void field_force(const HitGrid& grid, double x, double y, double psi, double gx,
   const double hx = std::cos(psi), hy = std::sin(psi);
   const double cos_cone = std::cos(s.half_angle_rad), r2 = s.radius_m * s.radius_m;
   double ox = 0.0, oy = 0.0;
-  grid.for_each_hit(s.threshold, cell_floor(x - s.radius_m, c), cell_floor(y - s.radius_m, c),
-                    cell_floor(x + s.radius_m, c), cell_floor(y + s.radius_m, c),
-                    [&](std::int64_t ix, std::int64_t iy, std::uint16_t h) {
-                      const double dx = (ix + 0.5) * c - x, dy = (iy + 0.5) * c - y;
-                      const double d2 = dx * dx + dy * dy;
-                      if (d2 > r2 || d2 == 0.0) return;
-                      const double d = std::sqrt(d2);
-                      if ((dx * hx + dy * hy) < cos_cone * d) return;  // outside the cone ahead
-                      const double w = std::min(static_cast<double>(h), s.hit_cap) * c / d2;
-                      ox -= w * dx;
-                      oy -= w * dy;
-                    });
+  // A tile none of whose cell centres can lie within the radius and the cone ahead is skipped:
+  // its centre is too far, or off the cone by more than the angle its half-diagonal subtends.
+  // The cells visited, and the order of the sums, are those of a walk over every tile.
+  const double half = 0.5 * (HitGrid::kTile - 1) * c, spread = half * std::sqrt(2.0);
+  auto may_push = [&](std::int64_t bx, std::int64_t by) {
+    const double dx = (bx + 0.5) * c + half - x, dy = (by + 0.5) * c + half - y, d = std::hypot(dx, dy);
+    if (d > s.radius_m + spread + 1e-9) return false;
+    if (d <= spread) return true;
+    const double off = std::acos(std::clamp((dx * hx + dy * hy) / d, -1.0, 1.0));
+    return off <= s.half_angle_rad + std::asin(spread / d) + 1e-9;
+  };
+  grid.for_each_hit_until(s.threshold, cell_floor(x - s.radius_m, c), cell_floor(y - s.radius_m, c),
+                          cell_floor(x + s.radius_m, c), cell_floor(y + s.radius_m, c), may_push,
+                          [&](std::int64_t ix, std::int64_t iy, std::uint16_t h) {
+                            const double dx = (ix + 0.5) * c - x, dy = (iy + 0.5) * c - y;
+                            const double d2 = dx * dx + dy * dy;
+                            if (d2 > r2 || d2 == 0.0) return true;
+                            const double d = std::sqrt(d2);
+                            if ((dx * hx + dy * hy) < cos_cone * d) return true;  // outside the cone ahead
+                            const double w = std::min(static_cast<double>(h), s.hit_cap) * c / d2;
+                            ox -= w * dx;
+                            oy -= w * dy;
+                            return true;
+                          });
   *fx = ax + s.obstacle_intensity * ox;
   *fy = ay + s.obstacle_intensity * oy;
 }

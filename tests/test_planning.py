@@ -274,3 +274,32 @@ def test_segment_clear_equals_a_brute_force_sweep_of_the_disc():
             t = np.clip(((centres - a) @ e) / max(e @ e, 1e-300), 0, 1) if len(centres) else np.zeros(0)
             brute = not (len(centres) and (np.hypot(*(centres - a - t[:, None] * e).T) < r).any())
             assert segment_clear(grid, a, b, r) == brute, (trial, a, b, r)
+
+
+@pytest.mark.parametrize("half_angle_deg", [60.0, 10.0, 150.0])
+def test_field_force_equals_the_papers_sums_over_every_hit(half_angle_deg):
+    # Eqs. 1 and 2 summed in numpy over every hit cell: attraction of goal_intensity towards
+    # the goal; repulsion from each cell within field_radius_m and the cone ahead, weighted by
+    # its capped hits times the cell over the squared distance. The C++ force skips the tiles
+    # that cannot hold such a cell; it must give the same force (to rounding, 1e-9 relative).
+    s = PlannerSettings(field_half_angle_deg=half_angle_deg)
+    field = PotentialField(s)
+    rng = np.random.default_rng(3)
+    for _ in range(30):
+        grid = OccupancyGrid(GridSettings(cell_m=0.05))
+        cells = rng.integers(-120, 120, size=(int(rng.integers(1, 400)), 2))
+        for i, j in cells:
+            grid.add_hits((i + 0.5) * 0.05, (j + 0.5) * 0.05, int(rng.integers(1, 9)))
+        ij, counts = np.unique(cells, axis=0, return_counts=True)
+        hits = np.array([grid.hit_count((i + 0.5) * 0.05, (j + 0.5) * 0.05) for i, j in ij])
+        pose = Pose2(*rng.uniform(-4, 4, 2), float(rng.uniform(-math.pi, math.pi)))
+        goal = rng.uniform(-6, 6, 2)
+        d = (ij + 0.5) * 0.05 - [pose.x, pose.y]
+        dist = np.hypot(d[:, 0], d[:, 1])
+        ahead = (d @ [math.cos(pose.psi), math.sin(pose.psi)]) >= math.cos(math.radians(half_angle_deg)) * dist
+        use = (hits >= grid.hit_threshold) & (dist <= s.field_radius_m) & (dist > 0) & ahead
+        w = np.minimum(hits[use], s.hit_cap) * 0.05 / dist[use] ** 2
+        repulsion = -(w[:, None] * d[use]).sum(axis=0)
+        g = goal - [pose.x, pose.y]
+        expected = s.goal_intensity * g / np.hypot(*g) + s.obstacle_intensity * repulsion
+        np.testing.assert_allclose(field.force(grid, pose, goal), expected, rtol=1e-9, atol=1e-12)

@@ -111,12 +111,16 @@ class HitGrid {
   template <class Fn>
   void for_each_hit(std::uint16_t threshold, std::int64_t ix0, std::int64_t iy0, std::int64_t ix1,
                     std::int64_t iy1, Fn&& fn, bool free_space = false) const {
-    for (std::int64_t j = 0; j < tny_; ++j) {
+    // Only the tiles that overlap the window, in the table's order (a small window of a large
+    // building visits a few tiles, not the table).
+    const std::int64_t j0 = std::max<std::int64_t>(0, floor_div(iy0, kTile) - ty0_);
+    const std::int64_t j1 = std::min<std::int64_t>(tny_ - 1, floor_div(iy1, kTile) - ty0_);
+    const std::int64_t i0 = std::max<std::int64_t>(0, floor_div(ix0, kTile) - tx0_);
+    const std::int64_t i1 = std::min<std::int64_t>(tnx_ - 1, floor_div(ix1, kTile) - tx0_);
+    for (std::int64_t j = j0; j <= j1; ++j) {
       const std::int64_t by = (ty0_ + j) * kTile;
-      if (by > iy1 || by + kTile - 1 < iy0) continue;
-      for (std::int64_t i = 0; i < tnx_; ++i) {
+      for (std::int64_t i = i0; i <= i1; ++i) {
         const std::int64_t bx = (tx0_ + i) * kTile;
-        if (bx > ix1 || bx + kTile - 1 < ix0) continue;
         const Tile* t = tiles_[static_cast<std::size_t>(j * tnx_ + i)].get();
         if (t == nullptr || t->max < threshold) continue;
         for (int ly = 0; ly < kTile; ++ly)
