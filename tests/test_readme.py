@@ -87,3 +87,24 @@ def test_the_main_job_prints_what_the_readme_shows(ran):
     # The flight and its SLAM are the same to the digit (one seed, one flight); the wall time is the machine's.
     for line in shown[:3]:
         assert printed[line.split()[0]] == line
+
+
+def _anchors(text: str) -> set[str]:
+    """The anchors GitHub gives a page's headings."""
+    return {re.sub(r"[^\w\- ]", "", m.strip().lower()).replace(" ", "-") for m in re.findall(r"^#+ (.*)$", text, re.M)}
+
+
+def test_every_link_of_the_readme_and_the_docs_leads_somewhere():
+    pages = [README, *sorted((ROOT / "docs").glob("*.md"))]
+    broken = []
+    for page in pages:
+        for link in re.findall(r"\]\(([^)\s]+)\)", page.read_text()):
+            if link.startswith(("http://", "https://")):
+                continue
+            path, _, anchor = link.partition("#")
+            target = (page.parent / path) if path else page
+            if not target.exists():
+                broken.append(f"{page.name}: {link} (no such file)")
+            elif anchor and target.suffix == ".md" and anchor not in _anchors(target.read_text()):
+                broken.append(f"{page.name}: {link} (no such heading)")
+    assert not broken, "\n".join(broken)
