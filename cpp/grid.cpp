@@ -175,8 +175,13 @@ std::size_t HitGrid::integrate(double x, double y, double psi, double angle_min,
   for (std::size_t i = 0; i < n; ++i) {
     if (!valid(i)) continue;
     const double r = ranges[i];
-    const double a = psi + angle_min + static_cast<double>(i) * increment;
-    const double c = std::cos(a), sn = std::sin(a);
+    double c, sn;
+    if (sided_) {
+      c = hoods[i].ex, sn = hoods[i].ey;  // the neighbourhoods computed it, from the same angle
+    } else {
+      const double a = psi + angle_min + static_cast<double>(i) * increment;
+      c = std::cos(a), sn = std::sin(a);
+    }
     if (!ux.empty()) ux[i] = c, uy[i] = sn;
     if (sided_) {
       facing_normal(hoods[i], c, sn, nx[i], ny[i]);

@@ -42,7 +42,7 @@ std::vector<Neighbourhood> scan_neighbourhoods(double psi, double angle_min, dou
       const double a = psi + angle_min + static_cast<double>(i) * increment, r = ranges[i];
       const double ex = std::cos(a), ey = std::sin(a), sg = noise_m + noise_rel * r, s2 = sg * sg;
       const double px = r * ex, py = r * ey;
-      out[i].px = px, out[i].py = py;
+      out[i].ex = ex, out[i].ey = ey, out[i].px = px, out[i].py = py;
       s.n += 1, s.x += px, s.y += py;
       s.xx += px * px, s.xy += px * py, s.yy += py * py;
       s.nxx += s2 * ex * ex, s.nxy += s2 * ex * ey, s.nyy += s2 * ey * ey;
@@ -88,7 +88,7 @@ bool scatter_normal(double txx, double txy, double tyy, double& nx, double& ny, 
   // is the longer (the other can vanish).
   double ex = l2 - tyy, ey = txy;
   if (txx > tyy) ex = txy, ey = l2 - txx;
-  const double norm = std::hypot(ex, ey);
+  const double norm = std::sqrt(ex * ex + ey * ey);  // not hypot: a scatter's entries are far from overflow
   if (norm > 0.0) {
     nx = ex / norm, ny = ey / norm;
   } else {  // an axis-aligned scatter

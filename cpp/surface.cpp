@@ -52,10 +52,7 @@ void SurfaceMap::integrate(double x, double y, double psi, double angle_min, dou
     if (h.n < 5) continue;  // invalid beams too
     const double gx = x + h.px, gy = y + h.py;
     double fx = 0.0, fy = 0.0;
-    if (sided_) {
-      const double a = psi + angle_min + static_cast<double>(i) * increment;
-      facing_normal(h, std::cos(a), std::sin(a), fx, fy);
-    }
+    if (sided_) facing_normal(h, h.ex, h.ey, fx, fy);
     for (Level& level : levels_) {
       const double side = level.block_m();
       const std::int64_t bx = static_cast<std::int64_t>(std::floor(gx / side));

@@ -14,6 +14,7 @@ namespace rotornav {
 
 struct Neighbourhood {
   double n = 0.0;                          // returns in it; 0 for an invalid beam
+  double ex = 0.0, ey = 0.0;               // the beam's unit vector (global axes): the sensor's callers reuse it
   double px = 0.0, py = 0.0;               // the beam's own return from the sensor, m (global axes)
   double cxx = 0.0, cxy = 0.0, cyy = 0.0;  // noise-free scatter about the returns' mean, summed (not averaged), m^2
 };
