@@ -111,35 +111,18 @@ class HitGrid {
   template <class Fn>
   void for_each_hit(std::uint16_t threshold, std::int64_t ix0, std::int64_t iy0, std::int64_t ix1,
                     std::int64_t iy1, Fn&& fn, bool free_space = false) const {
-    // Only the tiles that overlap the window, in the table's order (a small window of a large
-    // building visits a few tiles, not the table).
-    const std::int64_t j0 = std::max<std::int64_t>(0, floor_div(iy0, kTile) - ty0_);
-    const std::int64_t j1 = std::min<std::int64_t>(tny_ - 1, floor_div(iy1, kTile) - ty0_);
-    const std::int64_t i0 = std::max<std::int64_t>(0, floor_div(ix0, kTile) - tx0_);
-    const std::int64_t i1 = std::min<std::int64_t>(tnx_ - 1, floor_div(ix1, kTile) - tx0_);
-    for (std::int64_t j = j0; j <= j1; ++j) {
-      const std::int64_t by = (ty0_ + j) * kTile;
-      for (std::int64_t i = i0; i <= i1; ++i) {
-        const std::int64_t bx = (tx0_ + i) * kTile;
-        const Tile* t = tiles_[static_cast<std::size_t>(j * tnx_ + i)].get();
-        if (t == nullptr || t->max < threshold) continue;
-        for (int ly = 0; ly < kTile; ++ly)
-          for (int lx = 0; lx < kTile; ++lx) {
-            const std::uint16_t c = free_space ? hits(*t, ly * kTile + lx) : t->c[ly * kTile + lx];
-            const std::int64_t ix = bx + lx, iy = by + ly;
-            if (c >= threshold && ix >= ix0 && ix <= ix1 && iy >= iy0 && iy <= iy1) fn(ix, iy, c);
-          }
-      }
-    }
+    for_each_hit_until(threshold, ix0, iy0, ix1, iy1, [](std::int64_t, std::int64_t) { return true; },
+                       [&](std::int64_t ix, std::int64_t iy, std::uint16_t c) { fn(ix, iy, c); return true; }, free_space);
   }
 
-  // Calls fn(ix, iy, count) for the raw hits at or over threshold of the tiles inside the cell
-  // window [ix0, ix1] x [iy0, iy1] that keep(bx, by) accepts (bx, by: the tile's first cell),
-  // until fn returns false; returns whether it ran to the end. For tests that stop at the first
-  // hit found (a disc's sweep) and can tell which tiles no such hit lies in.
+  // The same over the tiles that keep(bx, by) accepts (bx, by: the tile's first cell), until
+  // fn returns false; returns whether it ran to the end. For tests that stop at the first hit
+  // found (a disc's sweep) and can tell which tiles no such hit lies in. The tiles are those
+  // that overlap the window, in the table's order (a small window of a large building visits
+  // a few tiles, not the table).
   template <class Keep, class Fn>
   bool for_each_hit_until(std::uint16_t threshold, std::int64_t ix0, std::int64_t iy0, std::int64_t ix1,
-                          std::int64_t iy1, Keep&& keep, Fn&& fn) const {
+                          std::int64_t iy1, Keep&& keep, Fn&& fn, bool free_space = false) const {
     const std::int64_t j0 = std::max<std::int64_t>(0, floor_div(iy0, kTile) - ty0_);
     const std::int64_t j1 = std::min<std::int64_t>(tny_ - 1, floor_div(iy1, kTile) - ty0_);
     const std::int64_t i0 = std::max<std::int64_t>(0, floor_div(ix0, kTile) - tx0_);
@@ -152,7 +135,7 @@ class HitGrid {
         if (t == nullptr || t->max < threshold || !keep(bx, by)) continue;
         for (int ly = 0; ly < kTile; ++ly)
           for (int lx = 0; lx < kTile; ++lx) {
-            const std::uint16_t c = t->c[ly * kTile + lx];
+            const std::uint16_t c = free_space ? hits(*t, ly * kTile + lx) : t->c[ly * kTile + lx];
             const std::int64_t ix = bx + lx, iy = by + ly;
             if (c >= threshold && ix >= ix0 && ix <= ix1 && iy >= iy0 && iy <= iy1 && !fn(ix, iy, c)) return false;
           }
