@@ -266,8 +266,13 @@ std::vector<Candidate> coarse_start(const LikelihoodField& field, const std::vec
   auto bound = [&](const Node& nd) {
     const std::vector<int>& I = ci[nd.k + nrot];
     const std::vector<int>& J = cj[nd.k + nrot];
-    double sum = 0.0;
-    for (std::size_t p = 0; p < use.size(); ++p) sum += field.pooled(nd.level, I[p] + nd.di, J[p] + nd.dj);
+    const LikelihoodField::Level L = field.level(nd.level);
+    const int di = nd.di + L.pad, dj = nd.dj + L.pad;
+    double sum = 0.0;  // field.pooled(nd.level, I[p] + nd.di, J[p] + nd.dj) summed, the level's branches hoisted
+    for (std::size_t p = 0; p < use.size(); ++p) {
+      const int i = I[p] + di, j = J[p] + dj;
+      sum += (i >= 0 && j >= 0 && i < L.nx && j < L.ny) ? L.v[static_cast<std::size_t>(j) * L.nx + i] : 0.0f;
+    }
     const int hi = (1 << nd.level) - 1;
     const double dpsi = nd.k * s.coarse_res_psi_rad;
     return sum * inv_n - s.coarse_prior_xy * (near_sq(nd.di, std::min(nd.di + hi, w)) + near_sq(nd.dj, std::min(nd.dj + hi, w))) -

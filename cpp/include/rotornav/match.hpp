@@ -101,6 +101,18 @@ class LikelihoodField {
     j += pad;
     return (i >= 0 && j >= 0 && i < nx && j < ny) ? pooled_[level - 1][static_cast<std::size_t>(j) * nx + i] : 0.0f;
   }
+  // Level l's values as one row-major array of nx x ny cells whose first is field cell
+  // (-pad, -pad): pooled(l, i, j) is v[(j + pad) * nx + i + pad] inside it, 0 outside. For loops
+  // over many points at one level (the coarse start's bounds), which then skip pooled's branches.
+  struct Level {
+    const float* v;
+    int nx, ny, pad;
+  };
+  Level level(int l) const {
+    if (l == 0) return {v_.data(), nx_, ny_, 0};
+    const int pad = (1 << l) - 1;
+    return {pooled_[l - 1].data(), nx_ + pad, ny_ + pad, pad};
+  }
   // Cell indices of point (x, y).
   int col(double x) const { return static_cast<int>(std::floor(x / res_) - x0_); }
   int row(double y) const { return static_cast<int>(std::floor(y / res_) - y0_); }
