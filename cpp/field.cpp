@@ -10,6 +10,11 @@ namespace {
 
 inline std::int64_t cell_floor(double v, double cell) { return static_cast<std::int64_t>(std::floor(v / cell)); }
 
+// The centre of a tile's cell centres, the tile's first cell at index b along one axis (cells of
+// c m), and the half-diagonal of those centres: no cell centre of the tile lies farther from it.
+inline double tile_centre(std::int64_t b, double c) { return (b + 0.5) * c + 0.5 * (HitGrid::kTile - 1) * c; }
+inline double tile_spread(double c) { return 0.5 * (HitGrid::kTile - 1) * c * std::sqrt(2.0); }
+
 }  // namespace
 
 void field_force(const HitGrid& grid, double x, double y, double psi, double gx, double gy,
@@ -27,9 +32,9 @@ void field_force(const HitGrid& grid, double x, double y, double psi, double gx,
   // A tile none of whose cell centres can lie within the radius and the cone ahead is skipped:
   // its centre is too far, or off the cone by more than the angle its half-diagonal subtends.
   // The cells visited, and the order of the sums, are those of a walk over every tile.
-  const double half = 0.5 * (HitGrid::kTile - 1) * c, spread = half * std::sqrt(2.0);
+  const double spread = tile_spread(c);
   auto may_push = [&](std::int64_t bx, std::int64_t by) {
-    const double dx = (bx + 0.5) * c + half - x, dy = (by + 0.5) * c + half - y, d = std::hypot(dx, dy);
+    const double dx = tile_centre(bx, c) - x, dy = tile_centre(by, c) - y, d = std::hypot(dx, dy);
     if (d > s.radius_m + spread + 1e-9) return false;
     if (d <= spread) return true;
     const double off = std::acos(std::clamp((dx * hx + dy * hy) / d, -1.0, 1.0));
@@ -98,9 +103,9 @@ bool segment_clear(const HitGrid& grid, double x0, double y0, double x1, double 
   };
   // A tile holds a cell centre within radius_m of the segment only if its own centre lies within
   // radius_m and the half-diagonal of its cell centres: the other tiles of the box are skipped.
-  const double half = 0.5 * (HitGrid::kTile - 1) * c, reach = radius_m + half * std::sqrt(2.0);
+  const double reach = radius_m + tile_spread(c);
   auto near = [&](std::int64_t bx, std::int64_t by) {
-    return distance((bx + 0.5) * c + half - x0, (by + 0.5) * c + half - y0) <= reach + 1e-9;
+    return distance(tile_centre(bx, c) - x0, tile_centre(by, c) - y0) <= reach + 1e-9;
   };
   return grid.for_each_hit_until(threshold, cell_floor(std::min(x0, x1) - radius_m, c), cell_floor(std::min(y0, y1) - radius_m, c),
                                  cell_floor(std::max(x0, x1) + radius_m, c), cell_floor(std::max(y0, y1) + radius_m, c), near,

@@ -33,7 +33,6 @@ ALLOWED: dict[str, set[str]] = {
     "replay": ANY_ONBOARD | {"world", "evaluation", "io"},
     "viz": ANY_ONBOARD | {"world", "io", "recorder", "evaluation"},
     "bench": ANY_ONBOARD | {"world", "sim", "evaluation", "io"},
-    "run_bag": ANY_ONBOARD | {"io", "recorder"},        # a run as ROS 2 messages
     "campaign": ANY_ONBOARD | {"world", "sim", "evaluation", "recorder", "mission", "io", "viz", "maneuvers"},
     "cli": None,  # the command sits on top: it may import anything
     "": None,     # the package's own __init__, the public API

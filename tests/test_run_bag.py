@@ -12,21 +12,14 @@ import numpy as np
 import pytest
 
 from rotornav.config import Settings
-from rotornav.geometry import Pose2
 from rotornav.mission import fly_mission
-from rotornav.world import World
 
 pytest.importorskip("rosbags", reason="the 'bags' extra (rosbags) is not installed")
 from rosbags.highlevel import AnyReader  # noqa: E402
 
 from rotornav.io.bags import write_run_bag  # noqa: E402
-from rotornav.run_bag import flight_bag  # noqa: E402
-
-
-def _two_rooms() -> World:
-    """Two 4 x 4 m rooms joined by a 1.2 m door (as test_mission's)."""
-    box = [(0, 0, 8, 0), (8, 0, 8, 4), (8, 4, 0, 4), (0, 4, 0, 0)]
-    return World(np.array(box + [(4, 0, 4, 1.4), (4, 2.6, 4, 4)], dtype=float), Pose2(1.0, 1.0, 0.0), (7.0, 3.0), "two-rooms")
+from rotornav.io.run_bag import flight_bag  # noqa: E402
+from test_mission import two_rooms  # noqa: E402  (its two rooms joined by a door: one world for both)
 
 
 def _read(folder: Path) -> dict[str, list]:
@@ -46,7 +39,7 @@ def _stamp(msg) -> float:
 @pytest.fixture(scope="module")
 def flight_and_bag(tmp_path_factory):
     settings = Settings()
-    world = _two_rooms()
+    world = two_rooms()
     result = fly_mission(world, world.start, world.goal, settings, seed=0, keep_scans=True)
     folder = tmp_path_factory.mktemp("bag") / "flight_bag"
     write_run_bag(folder, flight_bag(result, settings.planner.obstacle_hits, settings.mission.altitude_m))

@@ -247,7 +247,7 @@ def config(
     Example: rotornav config --plain > my.yaml
     """
     if presets:
-        from rotornav.config import preset_names, preset_summary
+        from rotornav.config import preset_summary
 
         for name in preset_names():
             typer.echo(f"{name:14s}{preset_summary(name)}")
@@ -426,7 +426,7 @@ def slam(
         }
     if bag:
         from rotornav.io.bags import write_run_bag
-        from rotornav.run_bag import slam_bag
+        from rotornav.io.run_bag import slam_bag
 
         bag_stamps = stamps if result.stamps_usable else [0.1 * k for k in range(len(stamps))]  # a log without times: 10 Hz
         scans = [r.scan for r in log.records[: len(estimated)]]
@@ -705,8 +705,8 @@ def maneuver(
             done[0] = k
 
         flight = fly(traj, settings, np.random.default_rng(seed), controller, progress=advance)
-    m = metrics(flight, settings)
-    write_csv(folder / "maneuver.csv", flight.table(), MANEUVER_UNITS)
+    m, table = metrics(flight, settings), flight.table()
+    write_csv(folder / "maneuver.csv", table, MANEUVER_UNITS)
     write_text_atomic(folder / "metrics.json", json_text(m) + "\n")
     write_text_atomic(folder / "config.yaml", settings.to_yaml())
     ms = settings.maneuver
@@ -714,7 +714,7 @@ def maneuver(
     parts += [f"command noise {ms.command_noise:.1%}"] if ms.command_noise else []
     parts += [f"command noise {ms.command_noise_deg:g} deg"] if ms.command_noise_deg else []
     disturbed = ", " + ", ".join(parts) if parts else ", no disturbances"
-    plot_maneuver(flight.table(), folder / "maneuver.png",
+    plot_maneuver(table, folder / "maneuver.png",
                   f"{name}: inverse simulation ({settings.control.model} model) flown on the nonlinear model{disturbed}",
                   tolerance_bands(traj, settings))
     typer.echo(f"{name:9s} position error RMS {m['position_rms_m'] * 100:.2f} cm, max {m['position_max_m'] * 100:.2f} cm; "
@@ -819,7 +819,7 @@ def fly(
         written.append(name)
     if bag:
         from rotornav.io.bags import write_run_bag
-        from rotornav.run_bag import flight_bag
+        from rotornav.io.run_bag import flight_bag
 
         write_run_bag(folder / "flight_bag", flight_bag(result, settings.planner.obstacle_hits, settings.mission.altitude_m))
         written.append("flight_bag/")

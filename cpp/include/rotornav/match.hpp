@@ -93,14 +93,6 @@ class LikelihoodField {
     return (i >= 0 && j >= 0 && i < nx_ && j < ny_) ? v_[static_cast<std::size_t>(j) * nx_ + i] : 0.0f;
   }
   int levels() const { return static_cast<int>(pooled_.size()); }
-  // Largest field value over the cells (i..i+2^level-1, j..j+2^level-1); level 0 is at().
-  float pooled(int level, int i, int j) const {
-    if (level == 0) return at(i, j);
-    const int pad = (1 << level) - 1, nx = nx_ + pad, ny = ny_ + pad;
-    i += pad;
-    j += pad;
-    return (i >= 0 && j >= 0 && i < nx && j < ny) ? pooled_[level - 1][static_cast<std::size_t>(j) * nx + i] : 0.0f;
-  }
   // Level l's values as one row-major array of nx x ny cells whose first is field cell
   // (-pad, -pad): pooled(l, i, j) is v[(j + pad) * nx + i + pad] inside it, 0 outside. For loops
   // over many points at one level (the coarse start's bounds), which then skip pooled's branches.
@@ -112,6 +104,13 @@ class LikelihoodField {
     if (l == 0) return {v_.data(), nx_, ny_, 0};
     const int pad = (1 << l) - 1;
     return {pooled_[l - 1].data(), nx_ + pad, ny_ + pad, pad};
+  }
+  // Largest field value over the cells (i..i+2^level-1, j..j+2^level-1); level 0 is at().
+  float pooled(int l, int i, int j) const {
+    const Level L = level(l);
+    i += L.pad;
+    j += L.pad;
+    return (i >= 0 && j >= 0 && i < L.nx && j < L.ny) ? L.v[static_cast<std::size_t>(j) * L.nx + i] : 0.0f;
   }
   // Cell indices of point (x, y).
   int col(double x) const { return static_cast<int>(std::floor(x / res_) - x0_); }

@@ -55,7 +55,6 @@ def plot_map(grid, path: str | Path, trajectories: dict[str, list[Pose2]], title
             ms.draw_path(ax, [[p.x, p.y] for p in poses], kind)
             kinds.append(kind)
     ms.map_axes(ax, bounds, pad_m=0.0, title=title)
-    labels = {"estimated": "estimated path (SLAM)", "reference": "reference path (the log's)", "map": ms.LABELS["map"]}
-    ax.legend(handles=[h for h in ms.legend_handles(kinds)], labels=[labels[k] for k in kinds], loc="upper center",
-              bbox_to_anchor=(0.5, -0.08), ncol=3, fontsize=8, frameon=False)
+    ax.legend(handles=ms.legend_handles(kinds), loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=3, fontsize=8,
+              frameon=False)
     return save_png(fig, path)

@@ -29,7 +29,7 @@ STYLES: dict[str, dict] = {
 LABELS: dict[str, str] = {
     "walls": "true walls", "map": "SLAM map (cells hit, darker: more hits)", "astar": "A* cells",
     "field": "potential-field path", "true": "true path", "estimated": "estimated path (SLAM)",
-    "reference": "reference path", "waypoint": "intermediate goal", "disc": "rotor disc", "start": "start",
+    "reference": "reference path (the log's)", "waypoint": "intermediate goal", "disc": "rotor disc", "start": "start",
     "goal": "goal",
 }
 MAP_CMAP = "Greys"
@@ -41,7 +41,7 @@ def draw_walls(ax, world) -> None:
                                      linewidths=STYLES["walls"]["lw"], zorder=1))
 
 
-def draw_hits(ax, counts: np.ndarray, x0: float, y0: float, cell_m: float, threshold: int = 1, vmax: float | None = None) -> None:
+def draw_hits(ax, counts: np.ndarray, x0: float, y0: float, cell_m: float, threshold: int = 1) -> None:
     """A hit-count map (rows along y from ``y0``, columns along x from ``x0``, m): the cells hit
     at least ``threshold`` times, grey to black with the log of their hits, so that a wall
     is a dark line and the range noise around it a pale fringe."""
@@ -49,7 +49,7 @@ def draw_hits(ax, counts: np.ndarray, x0: float, y0: float, cell_m: float, thres
     shown = np.where(counts >= threshold, np.log1p(counts), np.nan)
     if not np.isfinite(shown).any():
         return
-    top = max(vmax if vmax is not None else float(np.nanpercentile(shown, 95)), 1e-9)
+    top = max(float(np.nanpercentile(shown, 95)), 1e-9)
     extent = (x0, x0 + counts.shape[1] * cell_m, y0, y0 + counts.shape[0] * cell_m)
     # The scale starts below zero: a cell hit just often enough is already mid-grey, plainly a wall.
     ax.imshow(shown, origin="lower", extent=extent, cmap=MAP_CMAP, vmin=-0.8 * top, vmax=top,

@@ -20,11 +20,9 @@ def plot_plan(world, waypoints: np.ndarray, trajectory: np.ndarray, path: str | 
     """Walls, the A* cells (dots) and the field trajectory (line) of a plan on a known map."""
     fig, axes = ms.panels(world.bounds, 1)
     ax = axes[0]
-    draw_world(ax, world, radius_m)
+    draw_world(ax, world, radius_m, more=("astar", "field"))
     ms.draw_path(ax, waypoints, "astar")
     ms.draw_path(ax, trajectory, "field")
-    ax.legend(handles=[*ax.get_legend().legend_handles, *ms.legend_handles(("astar", "field"))], loc="upper left",
-              bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     ax.set_title(title)
     return save_png(fig, path)
 

@@ -1,4 +1,5 @@
-"""A flight or a SLAM run as the ROS 2 messages RViz and Foxglove play (io.bags.RunBag).
+"""A flight or a SLAM run as the ROS 2 messages RViz and Foxglove play (a RunBag, for
+io.bags.write_run_bag): the bags rotornav writes out.
 
 Frames: ``map`` is the rotornav world frame; ``map -> odom`` is the identity (the onboard
 estimate is already in the map frame), ``odom -> base_link`` is the onboard estimate, and
@@ -13,15 +14,14 @@ import numpy as np
 from rotornav.geometry import Pose2
 from rotornav.io.bags import RunBag, TimedGrid, TimedPath, TimedPoses
 from rotornav.io.map_server import grid_trinary
-from rotornav.recorder import MissionResult
 from rotornav.sensors.laser import LaserScan
 
 STATIC_FRAMES: list[tuple[str, str]] = [("map", "odom"), ("base_link", "laser")]
 PATH_SPACING_M = 0.05  # the estimate's path thinned to points this far apart: a long flight's paths stay small
 
 
-def flight_bag(result: MissionResult, obstacle_hits: int, altitude_m: float) -> RunBag:
-    """A flight kept with ``keep_scans``: /scan at the SLAM rate; /tf at the telemetry's 10 Hz;
+def flight_bag(result, obstacle_hits: int, altitude_m: float) -> RunBag:
+    """A flight (a rotornav.recorder.MissionResult) kept with ``keep_scans``: /scan at the SLAM rate; /tf at the telemetry's 10 Hz;
     at each planning cycle /map (cells hit ``obstacle_hits`` times occupied, the rest unknown:
     the paper's grid counts hits only), /plan (the A* cells), /field_path (the local
     planner's path), /estimated_path and /true_path (flown so far); /cmd_vel, the reference
@@ -57,24 +57,20 @@ def slam_bag(scans: list[LaserScan], stamps, estimated: list[Pose2], references:
     as ``map -> base_link_reference``) at each scan; at the end, /map (the whole map,
     trinary where the free space is known) and /estimated_path (and /reference_path)."""
     t = np.asarray(stamps, dtype=float)
+    end = float(t[-1]) if len(t) else 0.0
     scans = [LaserScan(s.ranges, s.angle_min, s.angle_increment, s.range_min, s.range_max, float(k)) for s, k in zip(scans, t)]
     bag = RunBag(scans=scans, static=list(STATIC_FRAMES))
-
-    def poses(parent, child, trajectory):
-        xy = np.array([(p.x, p.y) for p in trajectory]).reshape(-1, 2)
-        return TimedPoses(parent, child, t, np.column_stack((xy, np.zeros(len(xy)))), np.array([p.psi for p in trajectory]))
-
-    bag.poses.append(poses("odom", "base_link", estimated))
-    ends = [("/estimated_path", estimated)] + ([("/reference_path", references)] if references is not None else [])
+    tracks = [("odom", "base_link", "/estimated_path", estimated)]
     if references is not None:
-        bag.poses.append(poses("map", "base_link_reference", references))
-    end = float(t[-1]) if len(t) else 0.0
+        tracks.append(("map", "base_link_reference", "/reference_path", references))
+    for parent, child, topic, trajectory in tracks:
+        xy = np.array([(p.x, p.y) for p in trajectory]).reshape(-1, 2)
+        psi = np.array([p.psi for p in trajectory])
+        bag.poses.append(TimedPoses(parent, child, t, np.column_stack((xy, np.zeros(len(xy)))), psi))
+        bag.paths.append(TimedPath(topic, end, xy, psi))
     coarse, known = grid_trinary(whole_map, resolution_m, None, free_of)
     occupancy = np.where(coarse.blocked, 100, np.where(known, 0, -1)).astype(np.int8)
     bag.grids.append(TimedGrid(end, occupancy, (coarse.x0, coarse.y0), coarse.cell_m))
-    for topic, trajectory in ends:
-        bag.paths.append(TimedPath(topic, end, np.array([(p.x, p.y) for p in trajectory]).reshape(-1, 2),
-                                   np.array([p.psi for p in trajectory])))
     return bag
 
 
