@@ -12,10 +12,13 @@ namespace {
 constexpr double kSqrt2 = 1.4142135623730951;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// The state byte of each cell of the padded raster. A cell's g and parent are valid only
-// once it is reached, so a search starts without clearing them: a 512 x 512 map would cost
-// more to clear than to search.
+// The state byte of each cell of the padded raster: blocked, closed, reached, and in its
+// top bits the step (0 to 7, as Search::kDr, kDc) by which the cell's g was reached, which
+// names its parent in plain A* without a parent array (a search's memory traffic is its
+// cost). A cell's g is valid only once it is reached, so a search starts without clearing
+// it: a 512 x 512 map would cost more to clear than to search.
 constexpr std::uint8_t kBlocked = 1, kClosed = 2, kReached = 4;
+constexpr int kStepShift = 3;
 
 // Open-list entries: f and the cell. Smallest f first.
 struct Node {
@@ -148,45 +151,52 @@ class OpenList {
 
 // The scratch of one thread's searches, kept between calls.
 struct Workspace {
-  std::vector<std::uint8_t> state;  // the raster with a blocked border, as kBlocked, kClosed, kReached bits
-  std::vector<double> g;            // path cost from the start, in cells
-  std::vector<std::int32_t> parent; // the cell g came from
+  std::vector<std::uint8_t> state;   // the raster with a blocked border, as kBlocked, kClosed, kReached and the step
+  std::vector<double> g;             // path cost from the start, in cells
+  std::vector<std::int32_t> parent;  // the jump point g came from (jump point search only)
   OpenList open;
 };
 
 // One A* search over the padded raster (W columns), start s and goal t.
 class Search {
  public:
-  Search(Workspace& ws, int W, std::int32_t s, std::int32_t t, int r1, int c1, bool octile)
+  Search(Workspace& ws, int W, std::int32_t s, std::int32_t t, int r1, int c1, bool octile, bool jump)
       : state_(ws.state.data()), g_(ws.g.data()), parent_(ws.parent.data()), open_(ws.open), W_(W), s_(s), t_(t),
-        r1_(r1), c1_(c1), octile_(octile) {}
+        r1_(r1), c1_(c1), octile_(octile), jump_(jump) {}
 
   bool closed(std::int32_t v) const { return state_[v] & kClosed; }
   double g(std::int32_t v) const { return state_[v] & kReached ? g_[v] : kInf; }
-  std::int32_t parent(std::int32_t v) const { return state_[v] & kReached ? parent_[v] : -1; }
+  // The cell v's g came from: -1 for the start or a cell not reached.
+  std::int32_t parent(std::int32_t v) const {
+    if (v == s_ || !(state_[v] & kReached)) return -1;
+    if (jump_) return parent_[v];
+    const int k = state_[v] >> kStepShift;
+    return v - kDr[k] * W_ - kDc[k];
+  }
 
   // Plain A*: every free neighbour of each expanded cell.
   void run_plain(AStarResult& out) {
-    relax(s_, s_ / W_, s_ % W_, -1, 0.0);
+    relax(s_, s_ / W_, s_ % W_, -1, 0, 0.0);
     for (std::int32_t u; (u = expand_next(out)) >= 0;) {
       const double gu = g_[u];
       const int ur = u / W_, uc = u % W_;
       // The four side cells first: a diagonal step needs both of its sides free (no corner cutting).
       const std::uint8_t down = state_[u + W_], up = state_[u - W_], right = state_[u + 1], left = state_[u - 1];
-      auto side = [&](std::uint8_t st, std::int32_t v, int r, int c) {
-        if (!(st & (kBlocked | kClosed))) relax(v, r, c, u, gu + 1.0);
+      auto side = [&](std::uint8_t st, std::int32_t v, int r, int c, int step) {
+        if (!(st & (kBlocked | kClosed))) relax(v, r, c, u, step, gu + 1.0);
       };
-      auto corner = [&](std::uint8_t a, std::uint8_t b, std::int32_t v, int r, int c) {
-        if (!((a | b) & kBlocked) && !(state_[v] & (kBlocked | kClosed))) relax(v, r, c, u, gu + kSqrt2);
+      auto corner = [&](std::uint8_t a, std::uint8_t b, std::int32_t v, int r, int c, int step) {
+        if (!((a | b) & kBlocked) && !(state_[v] & (kBlocked | kClosed))) relax(v, r, c, u, step, gu + kSqrt2);
       };
-      side(down, u + W_, ur + 1, uc);
-      side(up, u - W_, ur - 1, uc);
-      side(right, u + 1, ur, uc + 1);
-      side(left, u - 1, ur, uc - 1);
-      corner(down, right, u + W_ + 1, ur + 1, uc + 1);
-      corner(down, left, u + W_ - 1, ur + 1, uc - 1);
-      corner(up, right, u - W_ + 1, ur - 1, uc + 1);
-      corner(up, left, u - W_ - 1, ur - 1, uc - 1);
+      // The steps in kDr, kDc's order.
+      side(down, u + W_, ur + 1, uc, 0);
+      side(up, u - W_, ur - 1, uc, 1);
+      side(right, u + 1, ur, uc + 1, 2);
+      side(left, u - 1, ur, uc - 1, 3);
+      corner(down, right, u + W_ + 1, ur + 1, uc + 1, 4);
+      corner(down, left, u + W_ - 1, ur + 1, uc - 1, 5);
+      corner(up, right, u - W_ + 1, ur - 1, uc + 1, 6);
+      corner(up, left, u - W_ - 1, ur - 1, uc - 1, 7);
     }
   }
 
@@ -196,12 +206,11 @@ class Search {
   // forced neighbour, the goal, or (diagonally) a cell from which a straight line finds
   // one. It expands far fewer nodes than A* and finds paths of the same, optimal, length.
   void run_jump(AStarResult& out) {
-    relax(s_, s_ / W_, s_ % W_, -1, 0.0);
+    relax(s_, s_ / W_, s_ % W_, -1, 0, 0.0);
     for (std::int32_t u; (u = expand_next(out)) >= 0;) {
-      const std::int32_t p = parent_[u];
       int dirs[8][2], nd = 0;
       auto add = [&](int a, int b) { dirs[nd][0] = a; dirs[nd][1] = b; ++nd; };
-      if (p < 0) {  // the start: every direction
+      if (u == s_) {  // the start: every direction
         for (int a = -1; a <= 1; ++a)
           for (int b = -1; b <= 1; ++b) {
             if (a == 0 && b == 0) continue;
@@ -209,7 +218,7 @@ class Search {
             if (free(u + a * W_ + b)) add(a, b);
           }
       } else {
-        const int dr = (u / W_ > p / W_) - (u / W_ < p / W_), dc = (u % W_ > p % W_) - (u % W_ < p % W_);
+        const int step = state_[u] >> kStepShift, dr = kDr[step], dc = kDc[step];  // the direction u was reached in
         if (dr != 0 && dc != 0) {
           const bool vert = free(u + dr * W_), hor = free(u + dc);
           if (vert) add(dr, 0);
@@ -242,7 +251,7 @@ class Search {
         const std::int32_t v = (a != 0 && b != 0) ? diagonal(u, a, b) : straight(u, a, b);
         if (v < 0 || (state_[v] & kClosed)) continue;
         const int vr = v / W_, vc = v % W_, steps = std::max(std::abs(vr - ur), std::abs(vc - uc));
-        relax(v, vr, vc, u, gu + steps * ((a != 0 && b != 0) ? kSqrt2 : 1.0));
+        relax(v, vr, vc, u, step_index(a, b), gu + steps * ((a != 0 && b != 0) ? kSqrt2 : 1.0));
       }
     }
   }
@@ -270,13 +279,20 @@ class Search {
     return octile_ ? std::max(dr, dc) + (kSqrt2 - 1.0) * std::min(dr, dc) : std::sqrt(dr * dr + dc * dc);
   }
 
-  // Reaches v, at padded (r, c), from u at cost ng: kept and queued when it beats v's best so far.
-  void relax(std::int32_t v, int r, int c, std::int32_t u, double ng) {
+  // Reaches v, at padded (r, c), from u by a step (or line) in direction `step` at cost ng:
+  // kept and queued when it beats v's best so far. v is neither blocked nor closed.
+  void relax(std::int32_t v, int r, int c, std::int32_t u, int step, double ng) {
     if ((state_[v] & kReached) && ng >= g_[v]) return;
-    state_[v] |= kReached;
+    state_[v] = static_cast<std::uint8_t>(kReached | (step << kStepShift));
     g_[v] = ng;
-    parent_[v] = u;
+    if (jump_) parent_[v] = u;
     open_.push({ng + h(r, c), v});
+  }
+
+  // The index in kDr, kDc of the direction (dr, dc).
+  static int step_index(int dr, int dc) {
+    for (int k = 0;; ++k)
+      if (kDr[k] == dr && kDc[k] == dc) return k;
   }
 
   bool free(std::int32_t v) const { return !(state_[v] & kBlocked); }
@@ -313,6 +329,7 @@ class Search {
   std::int32_t s_, t_;
   int r1_, c1_;  // the goal in padded coordinates
   bool octile_;
+  bool jump_;
 };
 
 }  // namespace
@@ -333,10 +350,8 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
     std::transform(blocked + static_cast<std::size_t>(r) * cols, blocked + static_cast<std::size_t>(r + 1) * cols,
                    ws.state.begin() + static_cast<std::ptrdiff_t>((r + 1) * W + 1),
                    [](std::uint8_t b) { return b != 0 ? kBlocked : std::uint8_t{0}; });
-  if (ws.g.size() < n) {
-    ws.g.resize(n);
-    ws.parent.resize(n);
-  }
+  if (ws.g.size() < n) ws.g.resize(n);
+  if (jump && ws.parent.size() < n) ws.parent.resize(n);
   ws.open.clear();
   // Rasters above 4M cells (about 50 MB of records) give their memory back after the search.
   struct Release {
@@ -347,7 +362,7 @@ AStarResult astar(const std::uint8_t* blocked, int rows, int cols, int r0, int c
     }
   } release{ws, n > (std::size_t{1} << 22)};
   const std::int32_t s = (r0 + 1) * W + c0 + 1, t = (r1 + 1) * W + c1 + 1;
-  Search search(ws, W, s, t, r1 + 1, c1 + 1, heuristic == 1);
+  Search search(ws, W, s, t, r1 + 1, c1 + 1, heuristic == 1, jump);
   if (jump)
     search.run_jump(out);
   else
