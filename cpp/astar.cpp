@@ -180,23 +180,21 @@ class Search {
     for (std::int32_t u; (u = expand_next(out)) >= 0;) {
       const double gu = g_[u];
       const int ur = u / W_, uc = u % W_;
-      // The four side cells first: a diagonal step needs both of its sides free (no corner cutting).
+      // The four side cells: a diagonal step needs both of its sides free (no corner cutting).
       const std::uint8_t down = state_[u + W_], up = state_[u - W_], right = state_[u + 1], left = state_[u - 1];
-      auto side = [&](std::uint8_t st, std::int32_t v, int r, int c, int step) {
-        if (!(st & (kBlocked | kClosed))) relax(v, r, c, u, step, gu + 1.0);
-      };
-      auto corner = [&](std::uint8_t a, std::uint8_t b, std::int32_t v, int r, int c, int step) {
-        if (!((a | b) & kBlocked) && !(state_[v] & (kBlocked | kClosed))) relax(v, r, c, u, step, gu + kSqrt2);
-      };
-      // The steps in kDr, kDc's order.
-      side(down, u + W_, ur + 1, uc, 0);
-      side(up, u - W_, ur - 1, uc, 1);
-      side(right, u + 1, ur, uc + 1, 2);
-      side(left, u - 1, ur, uc - 1, 3);
-      corner(down, right, u + W_ + 1, ur + 1, uc + 1, 4);
-      corner(down, left, u + W_ - 1, ur + 1, uc - 1, 5);
-      corner(up, right, u - W_ + 1, ur - 1, uc + 1, 6);
-      corner(up, left, u - W_ - 1, ur - 1, uc - 1, 7);
+      auto open = [&](std::uint8_t st) { return static_cast<unsigned>(!(st & (kBlocked | kClosed))); };
+      auto wall = [](std::uint8_t st) { return static_cast<unsigned>(st & kBlocked); };
+      // The steps that may improve a neighbour, as bits in kDr, kDc's order: computed without
+      // branches, since on a cluttered map each test is a coin toss for the branch predictor.
+      const unsigned steps = open(down) | open(up) << 1 | open(right) << 2 | open(left) << 3 |
+                             (open(state_[u + W_ + 1]) & !(wall(down) | wall(right))) << 4 |
+                             (open(state_[u + W_ - 1]) & !(wall(down) | wall(left))) << 5 |
+                             (open(state_[u - W_ + 1]) & !(wall(up) | wall(right))) << 6 |
+                             (open(state_[u - W_ - 1]) & !(wall(up) | wall(left))) << 7;
+      for (unsigned m = steps; m; m &= m - 1) {
+        const int k = __builtin_ctz(m);
+        relax(u + kDr[k] * W_ + kDc[k], ur + kDr[k], uc + kDc[k], u, k, gu + (k < 4 ? 1.0 : kSqrt2));
+      }
     }
   }
 
