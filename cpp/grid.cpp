@@ -127,17 +127,27 @@ void HitGrid::add_sided_hit(std::int64_t ix, std::int64_t iy, double fx, double 
   const int k = count_hits(t, ix, iy, 1);
   if (t.axis[k] == 0) t.axis[k] = axis_code(fx, fy);
   t.mean2[0][k] += static_cast<float>(fx * fx - fy * fy), t.mean2[1][k] += static_cast<float>(2.0 * fx * fy);
+  // The mean axis from its doubled angle by the half-angle formulas, whichever of the two is
+  // well conditioned, turned to the axis code's side: worked out once per hit here instead of
+  // at every ray that meets the cell. sqrt, not hypot: the sums are far from overflow.
+  const double sx = t.mean2[0][k], sy = t.mean2[1][k], s = std::sqrt(sx * sx + sy * sy);
+  double ux = 0.0, uy = 0.0;
+  if (s > 0.0) {
+    if (sx >= 0.0) ux = s + sx, uy = sy;
+    else ux = sy, uy = s - sx;
+    double ax, ay;
+    axis_of(t.axis[k], ax, ay);
+    if (ux * ax + uy * ay < 0.0) ux = -ux, uy = -uy;
+  }
+  t.face[0][k] = ux, t.face[1][k] = uy;
   std::uint16_t& side = t.side[side_of(t.axis[k], fx, fy)][k];
   if (side < kMaxCount) ++side;
 }
 
 int HitGrid::ray_side_at(const Tile& t, int k, double dx, double dy) {
-  // sqrt, not hypot: the sums are far from overflow, and hypot cost a tenth of a virtual ray.
-  const double sx = t.mean2[0][k], sy = t.mean2[1][k], s = std::sqrt(sx * sx + sy * sy);
-  if (!(s > 0.0)) return side_of(t.axis[k], -dx, -dy);
-  // The mean axis from its doubled angle by the half-angle formulas, whichever of the two is
-  // well conditioned.
-  return sx >= 0.0 ? rotornav::ray_side(t.axis[k], s + sx, sy, dx, dy) : rotornav::ray_side(t.axis[k], sy, s - sx, dx, dy);
+  const double ux = t.face[0][k], uy = t.face[1][k];
+  if (ux == 0.0 && uy == 0.0) return side_of(t.axis[k], -dx, -dy);
+  return -(ux * dx + uy * dy) >= 0.0 ? 0 : 1;
 }
 
 std::uint16_t HitGrid::side_count(const Tile& t, int k, double dx, double dy) {

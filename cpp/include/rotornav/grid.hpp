@@ -163,6 +163,7 @@ class HitGrid {
     std::uint8_t axis[kTile * kTile] = {};      // sided grids: the cell's surface axis, 1..255 over [0, pi); 0: none yet
     std::uint16_t side[2][kTile * kTile] = {};  // ... and its hits whose normals face along the axis [0] and against it [1]
     float mean2[2][kTile * kTile] = {};  // ... and the sum of its hits' normals at twice their angle (cos, sin): their mean axis
+    double face[2][kTile * kTile] = {};  // ... that mean axis as a vector on the axis code's side (0, 0: none), kept for the rays
   };
   // The side that a ray along (dx, dy) meets at cell k of t: that of (-dx, -dy) about the
   // cell's mean axis.
