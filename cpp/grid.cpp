@@ -144,18 +144,18 @@ void HitGrid::add_sided_hit(std::int64_t ix, std::int64_t iy, double fx, double 
   if (side < kMaxCount) ++side;
 }
 
-int HitGrid::ray_side_at(const Tile& t, int k, double dx, double dy) {
+[[gnu::always_inline]] inline int HitGrid::ray_side_at(const Tile& t, int k, double dx, double dy) {
   const double ux = t.face[0][k], uy = t.face[1][k];
   if (ux == 0.0 && uy == 0.0) return side_of(t.axis[k], -dx, -dy);
   return -(ux * dx + uy * dy) >= 0.0 ? 0 : 1;
 }
 
-std::uint16_t HitGrid::side_count(const Tile& t, int k, double dx, double dy) {
+[[gnu::always_inline]] inline std::uint16_t HitGrid::side_count(const Tile& t, int k, double dx, double dy) {
   // No axis: hits from add_hits alone, counted for both sides alike.
   return t.side[t.axis[k] == 0 ? 0 : ray_side_at(t, k, dx, dy)][k];
 }
 
-std::uint16_t HitGrid::facing(const Tile& t, int k, double dx, double dy) const {
+[[gnu::always_inline]] inline std::uint16_t HitGrid::facing(const Tile& t, int k, double dx, double dy) const {
   if (!sided_ || t.m[k] == 0) return t.m[k];
   return std::min(t.m[k], side_count(t, k, dx, dy));
 }
