@@ -57,28 +57,69 @@ def test_walls_lie_exactly_on_occupied_free_pixel_edges(seed):
 def test_map_server_write_then_read_gives_the_same_walls(tmp_path):
     from rotornav.world import generate
 
+    from matplotlib.path import Path as Polygon
+    from scipy.spatial import cKDTree
+
     world = generate("office", 4)
     res = 0.05
     write_world_map(world, tmp_path / "world.yaml", res)
     back = load(tmp_path / "world.yaml")
-    # The walls became one-pixel bands, their outlines straightened to within a pixel
-    # (map_straighten_px): every original wall point is within one pixel diagonal and that
-    # pixel of a loaded wall and back (a symmetric Hausdorff bound).
+    # The walls became the pixels whose centres they hold, their outlines straightened to
+    # within a pixel (map_straighten_px): every original face point is within one pixel
+    # diagonal and that pixel of a loaded wall and back (a symmetric Hausdorff bound). A face
+    # inside another solid (a desk pushed against a cabinet) is no surface: the map keeps
+    # their union's outline, so those points are left out, found by matplotlib's
+    # point-in-polygon test on the generator's polygons (four to twelve consecutive sides).
     bound = res * (math.sqrt(2) + 1.0) + 1e-9
-    # The distances from a k-d tree (scipy) of the other side's walls sampled every `step`: each
-    # reads at most step / 2 more than the exact distance to the segments, so the bound grows by that.
-    from scipy.spatial import cKDTree
-
-    step = res / 10
-    for ours, theirs in ((world.segments, back.segments), (back.segments, world.segments)):
-        far, _ = cKDTree(sample_points(theirs, step)).query(sample_points(ours, res / 4))
-        assert far.max() <= bound + step / 2
+    step = res / 10  # the k-d tree's samples of the other side read at most step / 2 more than the exact distance
+    ours = sample_points(world.segments, res / 4)
+    loops, start = [], 0
+    for k in range(len(world.segments)):
+        if np.allclose(world.segments[k, 2:], world.segments[start, :2]):
+            loops.append(Polygon(world.segments[start:k + 1, :2]))
+            start = k + 1
+    assert start == len(world.segments) and len(loops) > 100  # every side lies in a closed polygon
+    buried = np.zeros(len(ours), dtype=bool)
+    for loop in loops:
+        buried |= loop.contains_points(ours, radius=-1e-6) & loop.contains_points(ours, radius=1e-6)
+    assert 0 < buried.sum() < 0.05 * len(ours)  # office-4 has such faces, and few
+    far, _ = cKDTree(sample_points(back.segments, step)).query(ours[~buried])
+    assert far.max() <= bound + step / 2
+    far, _ = cKDTree(sample_points(world.segments, step)).query(sample_points(back.segments, res / 4))
+    assert far.max() <= bound + step / 2
     # And a second round trip of the loaded walls reproduces its own image exactly.
     m1 = read_map(tmp_path / "world.yaml")
     write_map(tmp_path / "again.yaml", m1.occupied, m1.resolution_m, (m1.origin_x, m1.origin_y))
     m2 = read_map(tmp_path / "again.yaml")
     np.testing.assert_array_equal(m1.occupied, m2.occupied)
     assert (m2.origin_x, m2.origin_y) == pytest.approx((m1.origin_x, m1.origin_y))
+
+
+def test_the_writer_fills_each_polygon_by_its_pixel_centres():
+    """A slanted thick wall, a post too small for a pixel centre and a wall of one face, against
+    each pixel centre's point-in-polygon test (matplotlib's, not ours) and the outline raster."""
+    from matplotlib.path import Path as Polygon
+
+    from rotornav import _core
+    from rotornav.world import world_raster
+
+    res = 0.05
+    c, s = math.cos(0.3), math.sin(0.3)  # a 3 m x 0.23 m wall turned 17 deg: faces at any offset to the pixels
+    corners = [(1.0 + c * u - s * v, 1.0 + s * u + c * v) for u, v in ((0, 0), (3, 0), (3, 0.23), (0, 0.23))]
+    wall = [(*corners[k], *corners[(k + 1) % 4]) for k in range(4)]
+    post = [(3.012 + 0.015 * math.cos(a), 0.512 + 0.015 * math.sin(a), 3.012 + 0.015 * math.cos(b), 0.512 + 0.015 * math.sin(b))
+            for a, b in zip(np.arange(6) * math.pi / 3, np.arange(1, 7) * math.pi / 3)]  # 3 cm across, inside one pixel
+    line = [(0.2, 2.6, 2.9, 2.6)]  # one face: no polygon
+    world = World.from_segments(wall + post + line)
+    occupied, x0, y0 = world_raster(world, res, 0.5)
+    rows, cols = occupied.shape
+    cy, cx = np.mgrid[0:rows, 0:cols]
+    centres = np.column_stack((x0 + (cx.ravel() + 0.5) * res, y0 + (cy.ravel() + 0.5) * res))
+    inside = Polygon(corners).contains_points(centres).reshape(rows, cols)
+    drawn = _core.rasterize_segments(np.array(post + line), x0, y0, res, rows, cols).astype(bool)
+    np.testing.assert_array_equal(occupied, inside | drawn)
+    assert inside.sum() > 250  # the wall is solid, not its outline: about 3 x 0.23 m / 0.05^2 = 276 pixels
+    assert drawn.sum() >= 1 + 54 and not (inside & drawn).any()  # the post's pixel and the line's, apart from the wall
 
 
 def test_map_server_honours_negate_threshold_origin_and_png(tmp_path):

@@ -77,13 +77,75 @@ def load(path: str | Path, cell_m: float = 0.5, straighten_px: float | None = No
     raise MapFileError(f"{path}: unknown map format '{suffix}' (use map_server .yaml or Moving AI .map)")
 
 
+def _closed_polygons(segments: np.ndarray, tol_m: float = 1e-9) -> tuple[list[slice], np.ndarray]:
+    """The runs of consecutive segments that close on themselves, at least three sides each (a
+    generator's wall, desk or post; a traced contour): their slices of ``segments``, and a mask
+    of the segments that lie in none (walls of one face, open lines)."""
+    n = len(segments)
+    def meets(a: np.ndarray, b: np.ndarray) -> bool:
+        return abs(a[0] - b[0]) <= tol_m and abs(a[1] - b[1]) <= tol_m
+    loops, loose, i = [], np.ones(n, dtype=bool), 0
+    while i < n:
+        j = i
+        while not (j > i + 1 and meets(segments[j, 2:], segments[i, :2])) and j + 1 < n and meets(segments[j, 2:], segments[j + 1, :2]):
+            j += 1
+        if j > i + 1 and meets(segments[j, 2:], segments[i, :2]):
+            loops.append(slice(i, j + 1))
+            loose[i:j + 1] = False
+            i = j + 1
+        else:
+            i += 1
+    return loops, loose
+
+
+def _fill_polygon(occupied: np.ndarray, sides: np.ndarray, frame: GridFrame) -> bool:
+    """Marks the pixels of ``occupied`` whose centres lie inside the closed polygon of
+    ``sides`` (K x 4, even-odd rule, row by row); returns whether any centre did."""
+    rows, cols = occupied.shape
+    res = frame.cell_m
+    xa, ya, xb, yb = sides.T
+    r0 = max(0, int(np.floor((min(ya.min(), yb.min()) - frame.y0) / res - 0.5)))
+    r1 = min(rows - 1, int(np.ceil((max(ya.max(), yb.max()) - frame.y0) / res - 0.5)))
+    if r1 < r0:
+        return False
+    py = frame.y0 + (np.arange(r0, r1 + 1) + 0.5) * res  # the pixel centres' y, one per row
+    crosses = (ya[None, :] > py[:, None]) != (yb[None, :] > py[:, None])
+    dy = np.where(yb == ya, 1.0, yb - ya)  # a level side never crosses: any non-zero divisor
+    xs = np.where(crosses, xa + (py[:, None] - ya) * (xb - xa) / dy, np.inf)
+    xs.sort(axis=1)
+    spans = np.zeros((len(py), cols + 1), dtype=np.int32)
+    rows_at = np.arange(len(py))
+    for p in range(0, int(crosses.sum(axis=1).max(initial=0)), 2):  # inside from the 1st crossing to the 2nd, ...
+        ok = np.isfinite(xs[:, p + 1]) if p + 1 < xs.shape[1] else np.zeros(len(py), dtype=bool)
+        c_in = np.clip(np.ceil((xs[ok, p] - frame.x0) / res - 0.5), 0, cols).astype(int)
+        c_out = np.clip(np.ceil((xs[ok, p + 1] - frame.x0) / res - 0.5), 0, cols).astype(int)
+        np.add.at(spans, (rows_at[ok], c_in), 1)
+        np.add.at(spans, (rows_at[ok], c_out), -1)
+    inside = np.cumsum(spans[:, :cols], axis=1) > 0
+    occupied[r0:r1 + 1] |= inside
+    return bool(inside.any())
+
+
 def world_raster(world: World, resolution_m: float, margin_m: float = 1.0):
-    """The walls rasterised: (occupied, x0, y0) with row 0 at the lowest y; a pixel is
-    occupied when a wall passes through it. The raster spans the walls plus a margin."""
+    """The walls rasterised: (occupied, x0, y0) with row 0 at the lowest y. A pixel is occupied
+    when its centre lies inside a wall's closed polygon, so that a face is drawn within half a
+    pixel of where it is, both ways (marking every pixel an outline passes through drew each
+    face up to a pixel outside itself: doors a pixel narrower each side, walls hollow). A
+    polygon too small to hold a pixel centre (a chair's leg) and a wall of one face (no
+    polygon) occupy the pixels they pass through. The raster spans the walls plus a margin."""
     frame, rows, cols = GridFrame.covering(world.bounds, resolution_m, margin_m)
     if rows * cols > 400_000_000:
         raise ValueError(f"a {rows} x {cols} map is too large; choose a resolution coarser than {resolution_m} m")
-    occupied = _core.rasterize_segments(world.segments, frame.x0, frame.y0, resolution_m, rows, cols).astype(bool)
+    segments = world.segments
+    loops, loose = _closed_polygons(segments)
+    occupied = np.zeros((rows, cols), dtype=bool)
+    outlined = [segments[loose]]
+    for part in loops:
+        if not _fill_polygon(occupied, segments[part], frame):
+            outlined.append(segments[part])
+    lines = np.concatenate(outlined) if outlined else np.zeros((0, 4))
+    if len(lines):
+        occupied |= _core.rasterize_segments(lines, frame.x0, frame.y0, resolution_m, rows, cols).astype(bool)
     return occupied, frame.x0, frame.y0
 
 
