@@ -98,32 +98,32 @@ def _closed_polygons(segments: np.ndarray, tol_m: float = 1e-9) -> tuple[list[sl
     return loops, loose
 
 
-def _fill_polygon(occupied: np.ndarray, sides: np.ndarray, frame: GridFrame) -> bool:
-    """Marks the pixels of ``occupied`` whose centres lie inside the closed polygon of
-    ``sides`` (K x 4, even-odd rule, row by row); returns whether any centre did."""
-    rows, cols = occupied.shape
+def _polygon_spans(sides: np.ndarray, frame: GridFrame, rows: int, cols: int) -> np.ndarray:
+    """The pixel spans inside the closed polygon of ``sides`` (K x 4): (row, first col, end col)
+    of the pixels whose centres lie inside, by the even-odd rule along each row of centres.
+    Each side crosses the rows whose centre lies in [its lower y, its upper y), so that a vertex
+    on a row counts once; the work goes with the crossings, not with rows x sides."""
     res = frame.cell_m
     xa, ya, xb, yb = sides.T
-    r0 = max(0, int(np.floor((min(ya.min(), yb.min()) - frame.y0) / res - 0.5)))
-    r1 = min(rows - 1, int(np.ceil((max(ya.max(), yb.max()) - frame.y0) / res - 0.5)))
-    if r1 < r0:
-        return False
-    py = frame.y0 + (np.arange(r0, r1 + 1) + 0.5) * res  # the pixel centres' y, one per row
-    crosses = (ya[None, :] > py[:, None]) != (yb[None, :] > py[:, None])
-    dy = np.where(yb == ya, 1.0, yb - ya)  # a level side never crosses: any non-zero divisor
-    xs = np.where(crosses, xa + (py[:, None] - ya) * (xb - xa) / dy, np.inf)
-    xs.sort(axis=1)
-    spans = np.zeros((len(py), cols + 1), dtype=np.int32)
-    rows_at = np.arange(len(py))
-    for p in range(0, int(crosses.sum(axis=1).max(initial=0)), 2):  # inside from the 1st crossing to the 2nd, ...
-        ok = np.isfinite(xs[:, p + 1]) if p + 1 < xs.shape[1] else np.zeros(len(py), dtype=bool)
-        c_in = np.clip(np.ceil((xs[ok, p] - frame.x0) / res - 0.5), 0, cols).astype(int)
-        c_out = np.clip(np.ceil((xs[ok, p + 1] - frame.x0) / res - 0.5), 0, cols).astype(int)
-        np.add.at(spans, (rows_at[ok], c_in), 1)
-        np.add.at(spans, (rows_at[ok], c_out), -1)
-    inside = np.cumsum(spans[:, :cols], axis=1) > 0
-    occupied[r0:r1 + 1] |= inside
-    return bool(inside.any())
+    lo, hi = np.minimum(ya, yb), np.maximum(ya, yb)
+    first = np.ceil((lo - frame.y0) / res - 0.5).astype(np.int64)  # rows with lo <= centre y < hi
+    end = np.ceil((hi - frame.y0) / res - 0.5).astype(np.int64)
+    count = np.maximum(end - first, 0)
+    if count.sum() == 0:
+        return np.zeros((0, 3), dtype=np.int64)
+    side = np.repeat(np.arange(len(sides)), count)
+    row = first[side] + (np.arange(len(side)) - np.repeat(np.cumsum(count) - count, count))
+    yc = frame.y0 + (row + 0.5) * res
+    x = xa[side] + (yc - ya[side]) * (xb[side] - xa[side]) / (yb[side] - ya[side])  # level sides cross no row
+    order = np.lexsort((x, row))
+    row, x = row[order], x[order]
+    rank = np.arange(len(row)) - np.searchsorted(row, row)  # a crossing's place along its row
+    enter, leave = rank % 2 == 0, rank % 2 == 1  # inside from the 1st crossing to the 2nd, ...
+    r, x_in, x_out = row[enter], x[enter], x[leave]
+    c_in = np.clip(np.ceil((x_in - frame.x0) / res - 0.5), 0, cols).astype(np.int64)
+    c_out = np.clip(np.ceil((x_out - frame.x0) / res - 0.5), 0, cols).astype(np.int64)
+    keep = (r >= 0) & (r < rows) & (c_out > c_in)
+    return np.column_stack((r[keep], c_in[keep], c_out[keep]))
 
 
 def world_raster(world: World, resolution_m: float, margin_m: float = 1.0):
@@ -138,12 +138,16 @@ def world_raster(world: World, resolution_m: float, margin_m: float = 1.0):
         raise ValueError(f"a {rows} x {cols} map is too large; choose a resolution coarser than {resolution_m} m")
     segments = world.segments
     loops, loose = _closed_polygons(segments)
-    occupied = np.zeros((rows, cols), dtype=bool)
-    outlined = [segments[loose]]
+    spans, outlined = [np.zeros((0, 3), dtype=np.int64)], [segments[loose]]
     for part in loops:
-        if not _fill_polygon(occupied, segments[part], frame):
-            outlined.append(segments[part])
-    lines = np.concatenate(outlined) if outlined else np.zeros((0, 4))
+        inside = _polygon_spans(segments[part], frame, rows, cols)
+        (spans if len(inside) else outlined).append(inside if len(inside) else segments[part])
+    spans = np.concatenate(spans)
+    edges = np.zeros((rows, cols + 1), dtype=np.int32)  # +1 where a span starts, -1 past its end: covered where the sum is > 0
+    np.add.at(edges, (spans[:, 0], spans[:, 1]), 1)
+    np.add.at(edges, (spans[:, 0], spans[:, 2]), -1)
+    occupied = np.cumsum(edges[:, :cols], axis=1) > 0
+    lines = np.concatenate(outlined)
     if len(lines):
         occupied |= _core.rasterize_segments(lines, frame.x0, frame.y0, resolution_m, rows, cols).astype(bool)
     return occupied, frame.x0, frame.y0
