@@ -122,6 +122,44 @@ def test_the_writer_fills_each_polygon_by_its_pixel_centres():
     assert drawn.sum() >= 1 + 54 and not (inside & drawn).any()  # the post's pixel and the line's, apart from the wall
 
 
+def test_a_polygon_inside_another_is_a_hole_and_one_inside_that_a_wall_again(tmp_path):
+    """A map's walls come back as contours: a ring's outer outline holds its free inside, which
+    holds a desk. Written again, the ring and the desk are drawn and the inside is not, against
+    matplotlib's point-in-polygon test of each pixel centre; and a generated office written,
+    read and written again keeps its walls (the second image within the first's pixels, grown by
+    one for the straightening)."""
+    from matplotlib.path import Path as Polygon
+    from scipy.ndimage import binary_dilation
+
+    from rotornav.world import generate, world_raster
+
+    def loop(points):
+        return [(*points[k], *points[(k + 1) % len(points)]) for k in range(len(points))]
+
+    outer = [(0.0, 0.0), (4.0, 0.0), (4.3, 3.0), (0.0, 3.0)]
+    inner = [(0.2, 0.2), (3.8, 0.2), (4.07, 2.8), (0.2, 2.8)][::-1]  # a contour's hole runs the other way
+    desk = [(1.0, 1.0), (2.2, 1.0), (2.2, 1.6), (1.0, 1.6)]
+    occupied, x0, y0 = world_raster(World.from_segments(loop(outer) + loop(inner) + loop(desk)), 0.05, 0.5)
+    rows, cols = occupied.shape
+    cy, cx = np.mgrid[0:rows, 0:cols]
+    centres = np.column_stack((x0 + (cx.ravel() + 0.5) * 0.05, y0 + (cy.ravel() + 0.5) * 0.05))
+    held = [Polygon(p).contains_points(centres).reshape(rows, cols) for p in (outer, inner, desk)]
+    np.testing.assert_array_equal(occupied, (held[0] & ~held[1]) | held[2])
+
+    write_world_map(generate("office", 0), tmp_path / "a.yaml")
+    write_world_map(load(tmp_path / "a.yaml"), tmp_path / "b.yaml")
+    a, b = read_map(tmp_path / "a.yaml"), read_map(tmp_path / "b.yaml")
+    # b's pixels in a's frame (both frames on multiples of 5 cm; row 0 at the lowest y)
+    placed = np.zeros_like(a.occupied)
+    down, left = round((b.origin_y - a.origin_y) / 0.05), round((b.origin_x - a.origin_x) / 0.05)
+    for r, c in np.argwhere(b.occupied):
+        if 0 <= r + down < placed.shape[0] and 0 <= c + left < placed.shape[1]:
+            placed[r + down, c + left] = True
+    assert placed.sum() == b.occupied.sum()  # every wall pixel of b lies in a's frame
+    assert not (placed & ~binary_dilation(a.occupied)).any()  # nothing drawn where no wall was (the building not filled)
+    assert (a.occupied & ~binary_dilation(placed)).sum() < 0.01 * a.occupied.sum()  # and the walls all there
+
+
 def test_map_server_honours_negate_threshold_origin_and_png(tmp_path):
     grey = np.array([[0, 100, 200, 255], [255, 255, 0, 90]], dtype=np.uint8)  # row 0 = top
     Image.fromarray(grey).save(tmp_path / "m.png")

@@ -126,9 +126,30 @@ def _polygon_spans(sides: np.ndarray, frame: GridFrame, rows: int, cols: int) ->
     return np.column_stack((r[keep], c_in[keep], c_out[keep]))
 
 
+def _nesting_depths(segments: np.ndarray, loops: list[slice]) -> np.ndarray:
+    """For each closed polygon, how many of the others hold every one of its vertices (even-odd
+    test): 0 for a generator's walls and furniture (they overlap at corners, never hold one
+    another), 1 for a map's free space inside its walls, 2 for furniture standing in it."""
+    boxes = np.array([[segments[p, 0::2].min(), segments[p, 1::2].min(), segments[p, 0::2].max(), segments[p, 1::2].max()]
+                      for p in loops]).reshape(-1, 4)
+    within = ((boxes[:, None, 0] >= boxes[None, :, 0]) & (boxes[:, None, 1] >= boxes[None, :, 1])
+              & (boxes[:, None, 2] <= boxes[None, :, 2]) & (boxes[:, None, 3] <= boxes[None, :, 3]))
+    np.fill_diagonal(within, False)
+    depth = np.zeros(len(loops), dtype=int)
+    for a, b in zip(*np.nonzero(within)):  # loop a's box inside loop b's: are all of a's vertices inside b?
+        px, py = segments[loops[a], 0], segments[loops[a], 1]
+        xa, ya, xb, yb = segments[loops[b]].T
+        crosses = (ya[None, :] > py[:, None]) != (yb[None, :] > py[:, None])
+        dy = np.where(yb == ya, 1.0, yb - ya)
+        x_at = xa + (py[:, None] - ya) * (xb - xa) / dy
+        depth[a] += bool(np.all(np.sum(crosses & (px[:, None] < x_at), axis=1) % 2 == 1))
+    return depth
+
+
 def world_raster(world: World, resolution_m: float, margin_m: float = 1.0):
     """The walls rasterised: (occupied, x0, y0) with row 0 at the lowest y. A pixel is occupied
-    when its centre lies inside a wall's closed polygon, so that a face is drawn within half a
+    when its centre lies inside a wall's closed polygon (one held inside another, as a map's
+    free space is inside its walls, is a hole in it), so that a face is drawn within half a
     pixel of where it is, both ways (marking every pixel an outline passes through drew each
     face up to a pixel outside itself: doors a pixel narrower each side, walls hollow). A
     polygon too small to hold a pixel centre (a chair's leg) and a wall of one face (no
@@ -138,14 +159,19 @@ def world_raster(world: World, resolution_m: float, margin_m: float = 1.0):
         raise ValueError(f"a {rows} x {cols} map is too large; choose a resolution coarser than {resolution_m} m")
     segments = world.segments
     loops, loose = _closed_polygons(segments)
-    spans, outlined = [np.zeros((0, 3), dtype=np.int64)], [segments[loose]]
-    for part in loops:
+    # A polygon held by an odd number of others is a hole (a map's free space within its walls):
+    # its pixels count -1, the others' +1, and a pixel is a wall where the count is above 0.
+    depth = _nesting_depths(segments, loops)
+    edges = np.zeros((rows, cols + 1), dtype=np.int32)  # the count's steps along each row
+    outlined = [segments[loose]]
+    for part, d in zip(loops, depth):
         inside = _polygon_spans(segments[part], frame, rows, cols)
-        (spans if len(inside) else outlined).append(inside if len(inside) else segments[part])
-    spans = np.concatenate(spans)
-    edges = np.zeros((rows, cols + 1), dtype=np.int32)  # +1 where a span starts, -1 past its end: covered where the sum is > 0
-    np.add.at(edges, (spans[:, 0], spans[:, 1]), 1)
-    np.add.at(edges, (spans[:, 0], spans[:, 2]), -1)
+        if not len(inside):
+            outlined.append(segments[part])
+            continue
+        sign = 1 if d % 2 == 0 else -1
+        np.add.at(edges, (inside[:, 0], inside[:, 1]), sign)
+        np.add.at(edges, (inside[:, 0], inside[:, 2]), -sign)
     occupied = np.cumsum(edges[:, :cols], axis=1) > 0
     lines = np.concatenate(outlined)
     if len(lines):
