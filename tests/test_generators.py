@@ -1,5 +1,6 @@
 """Generated worlds: start and goal free for the vehicle's disc and connected, checked on an
-independent raster (numpy point-segment distances, scipy's connected-component labels)."""
+independent raster (point-segment distances by a scipy k-d tree and numpy's brute force
+where it is unsure, scipy's connected-component labels)."""
 
 import numpy as np
 import pytest
@@ -12,6 +13,25 @@ KINDS = ["office", "maze", "warehouse", "pillars", "dead-end"]
 CELL = 0.15  # raster cell, m
 
 
+def clearance_at_least(segments, xs, ys, threshold, step=0.01):
+    """Whether each point lies at least ``threshold`` from every segment: the brute-force
+    distances' answer, found faster. A k-d tree (scipy) of points every ``step`` along the
+    segments reads each distance between the exact one and step / 2 more, so only the points
+    it leaves within step / 2 of the threshold need the brute force."""
+    from scipy.spatial import cKDTree
+
+    pieces = []
+    for x0, y0, x1, y1 in segments:
+        n = max(2, int(np.ceil(np.hypot(x1 - x0, y1 - y0) / step)) + 1)
+        t = np.linspace(0.0, 1.0, n)
+        pieces.append(np.column_stack((x0 + t * (x1 - x0), y0 + t * (y1 - y0))))
+    near, _ = cKDTree(np.vstack(pieces)).query(np.column_stack((xs, ys)))
+    out = near - step / 2 >= threshold
+    unsure = (near >= threshold) & ~out
+    out[unsure] = brute_point_distances(segments, xs[unsure], ys[unsure]) >= threshold
+    return out
+
+
 def check_world(world, radius):
     s, g = world.start, world.goal
     d = brute_point_distances(world.segments, np.array([s.x, g[0]]), np.array([s.y, g[1]]))
@@ -22,7 +42,7 @@ def check_world(world, radius):
     gx, gy = np.meshgrid(xs, ys)
     # Free cells keep half a cell of extra clearance, so stepping between two free
     # neighbours keeps the true disc off the walls: connected here means connected.
-    free = (brute_point_distances(world.segments, gx.ravel(), gy.ravel()) >= radius + CELL / 2).reshape(gx.shape)
+    free = (clearance_at_least(world.segments, gx.ravel(), gy.ravel(), radius + CELL / 2)).reshape(gx.shape)
     labels, _ = ndimage.label(free)  # 4-connected
     ls = labels[int((s.y - ymin) // CELL), int((s.x - xmin) // CELL)]
     lg = labels[int((g[1] - ymin) // CELL), int((g[0] - xmin) // CELL)]
@@ -32,10 +52,10 @@ def check_world(world, radius):
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_twelve_seeds_free_and_connected(kind):
-    # Twelve seeds: the brute-force raster costs a distance per point and wall segment, and a
-    # furnished 60 m office has over a thousand segments (fifty seeds took 137 s).
-    for seed in range(12):
+def test_fifty_seeds_free_and_connected(kind):
+    # Fifty seeds: with the k-d tree leaving the brute force only the points near the threshold,
+    # about 12 s for the five kinds (all by brute force, twelve seeds took 77 s).
+    for seed in range(50):
         check_world(generate(kind, seed), DEFAULT_RADIUS_M)
 
 
