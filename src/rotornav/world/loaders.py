@@ -126,23 +126,37 @@ def _polygon_spans(sides: np.ndarray, frame: GridFrame, rows: int, cols: int) ->
     return np.column_stack((r[keep], c_in[keep], c_out[keep]))
 
 
+def _inside(px: np.ndarray, py: np.ndarray, sides: np.ndarray, chunk: int = 1 << 22) -> np.ndarray:
+    """Whether each point (px, py) lies inside the closed polygon of ``sides`` (K x 4), by the
+    even-odd rule, in chunks of at most ``chunk`` point-side pairs."""
+    xa, ya, xb, yb = sides.T
+    dy = np.where(yb == ya, 1.0, yb - ya)  # a level side never crosses: any non-zero divisor
+    out = np.zeros(len(px), dtype=bool)
+    step = max(1, chunk // max(1, len(sides)))
+    for i in range(0, len(px), step):
+        x, y = px[i:i + step, None], py[i:i + step, None]
+        crosses = (ya > y) != (yb > y)
+        out[i:i + step] = np.sum(crosses & (x < xa + (y - ya) * (xb - xa) / dy), axis=1) % 2 == 1
+    return out
+
+
 def _nesting_depths(segments: np.ndarray, loops: list[slice]) -> np.ndarray:
-    """For each closed polygon, how many of the others hold every one of its vertices (even-odd
-    test): 0 for a generator's walls and furniture (they overlap at corners, never hold one
-    another), 1 for a map's free space inside its walls, 2 for furniture standing in it."""
-    boxes = np.array([[segments[p, 0::2].min(), segments[p, 1::2].min(), segments[p, 0::2].max(), segments[p, 1::2].max()]
+    """For each closed polygon, how many of the others hold every one of its vertices: 0 for a
+    generator's walls and furniture (they overlap at corners, never hold one another), 1 for a
+    map's free space inside its walls, 2 for furniture standing in it."""
+    boxes = np.array([[segments[p, 0].min(), segments[p, 1].min(), segments[p, 0].max(), segments[p, 1].max()]
                       for p in loops]).reshape(-1, 4)
-    within = ((boxes[:, None, 0] >= boxes[None, :, 0]) & (boxes[:, None, 1] >= boxes[None, :, 1])
-              & (boxes[:, None, 2] <= boxes[None, :, 2]) & (boxes[:, None, 3] <= boxes[None, :, 3]))
-    np.fill_diagonal(within, False)
     depth = np.zeros(len(loops), dtype=int)
-    for a, b in zip(*np.nonzero(within)):  # loop a's box inside loop b's: are all of a's vertices inside b?
-        px, py = segments[loops[a], 0], segments[loops[a], 1]
-        xa, ya, xb, yb = segments[loops[b]].T
-        crosses = (ya[None, :] > py[:, None]) != (yb[None, :] > py[:, None])
-        dy = np.where(yb == ya, 1.0, yb - ya)
-        x_at = xa + (py[:, None] - ya) * (xb - xa) / dy
-        depth[a] += bool(np.all(np.sum(crosses & (px[:, None] < x_at), axis=1) % 2 == 1))
+    for b, part in enumerate(loops):  # the loops whose boxes lie in b's, then their vertices against b
+        held = np.nonzero((boxes[:, 0] >= boxes[b, 0]) & (boxes[:, 1] >= boxes[b, 1])
+                          & (boxes[:, 2] <= boxes[b, 2]) & (boxes[:, 3] <= boxes[b, 3]))[0]
+        held = held[held != b]
+        if not len(held):
+            continue
+        owner = np.concatenate([np.full(loops[a].stop - loops[a].start, k) for k, a in enumerate(held)])
+        vertices = np.concatenate([segments[loops[a], :2] for a in held])
+        outside = np.bincount(owner, ~_inside(vertices[:, 0], vertices[:, 1], segments[part]), len(held))
+        depth[held[outside == 0]] += 1
     return depth
 
 
