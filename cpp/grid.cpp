@@ -135,9 +135,7 @@ void HitGrid::add_sided_hit(std::int64_t ix, std::int64_t iy, double fx, double 
   if (s > 0.0) {
     if (sx >= 0.0) ux = s + sx, uy = sy;
     else ux = sy, uy = s - sx;
-    double ax, ay;
-    axis_of(t.axis[k], ax, ay);
-    if (ux * ax + uy * ay < 0.0) ux = -ux, uy = -uy;
+    turn_to_axis(t.axis[k], ux, uy);
   }
   t.face[0][k] = ux, t.face[1][k] = uy;
   std::uint16_t& side = t.side[side_of(t.axis[k], fx, fy)][k];
@@ -147,7 +145,7 @@ void HitGrid::add_sided_hit(std::int64_t ix, std::int64_t iy, double fx, double 
 [[gnu::always_inline]] inline int HitGrid::ray_side_at(const Tile& t, int k, double dx, double dy) {
   const double ux = t.face[0][k], uy = t.face[1][k];
   if (ux == 0.0 && uy == 0.0) return side_of(t.axis[k], -dx, -dy);
-  return -(ux * dx + uy * dy) >= 0.0 ? 0 : 1;
+  return side_met(ux, uy, dx, dy);
 }
 
 [[gnu::always_inline]] inline std::uint16_t HitGrid::side_count(const Tile& t, int k, double dx, double dy) {

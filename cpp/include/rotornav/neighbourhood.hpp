@@ -50,13 +50,20 @@ inline int side_of(std::uint8_t code, double fx, double fy) {
   axis_of(code, ax, ay);
   return ax * fx + ay * fy >= 0.0 ? 0 : 1;
 }
-// The side that a ray along (dx, dy) meets at a place of axis code whose mean surface normal
-// (either sign) is (ux, uy): the side of (-dx, -dy) about the mean normal turned to the axis.
-inline int ray_side(std::uint8_t code, double ux, double uy, double dx, double dy) {
+// A mean surface normal (ux, uy), of either sign, turned to the side of axis code.
+inline void turn_to_axis(std::uint8_t code, double& ux, double& uy) {
   double ax, ay;
   axis_of(code, ax, ay);
   if (ux * ax + uy * ay < 0.0) ux = -ux, uy = -uy;
-  return -(ux * dx + uy * dy) >= 0.0 ? 0 : 1;
+}
+// The side that a ray along (dx, dy) meets about a normal (ux, uy) already turned to its axis:
+// the side of (-dx, -dy).
+inline int side_met(double ux, double uy, double dx, double dy) { return -(ux * dx + uy * dy) >= 0.0 ? 0 : 1; }
+// The side that a ray along (dx, dy) meets at a place of axis code whose mean surface normal
+// (either sign) is (ux, uy).
+inline int ray_side(std::uint8_t code, double ux, double uy, double dx, double dy) {
+  turn_to_axis(code, ux, uy);
+  return side_met(ux, uy, dx, dy);
 }
 
 }  // namespace rotornav
