@@ -54,6 +54,17 @@ def brute_point_distances(segments: np.ndarray, xs: np.ndarray, ys: np.ndarray, 
     return out
 
 
+def sample_points(segments: np.ndarray, step: float) -> np.ndarray:
+    """Points along each segment, its ends included, at most ``step`` apart: a k-d tree of them
+    reads a distance to the segments at most step / 2 too long."""
+    pts = []
+    for x0, y0, x1, y1 in segments:
+        n = max(2, int(np.ceil(np.hypot(x1 - x0, y1 - y0) / step)) + 1)
+        t = np.linspace(0.0, 1.0, n)
+        pts.append(np.column_stack((x0 + t * (x1 - x0), y0 + t * (y1 - y0))))
+    return np.vstack(pts)
+
+
 def random_segments(rng: np.random.Generator, n: int, size: float = 20.0) -> np.ndarray:
     """n random segments of 0.2 to 6 m in a size x size square."""
     a = rng.uniform(0, size, (n, 2))

@@ -7,7 +7,7 @@ import pytest
 from scipy import ndimage
 
 from rotornav.world import DEFAULT_RADIUS_M, generate
-from conftest import brute_point_distances
+from conftest import brute_point_distances, sample_points
 
 KINDS = ["office", "maze", "warehouse", "pillars", "dead-end"]
 CELL = 0.15  # raster cell, m
@@ -20,12 +20,7 @@ def clearance_at_least(segments, xs, ys, threshold, step=0.01):
     it leaves within step / 2 of the threshold need the brute force."""
     from scipy.spatial import cKDTree
 
-    pieces = []
-    for x0, y0, x1, y1 in segments:
-        n = max(2, int(np.ceil(np.hypot(x1 - x0, y1 - y0) / step)) + 1)
-        t = np.linspace(0.0, 1.0, n)
-        pieces.append(np.column_stack((x0 + t * (x1 - x0), y0 + t * (y1 - y0))))
-    near, _ = cKDTree(np.vstack(pieces)).query(np.column_stack((xs, ys)))
+    near, _ = cKDTree(sample_points(segments, step)).query(np.column_stack((xs, ys)))
     out = near - step / 2 >= threshold
     unsure = (near >= threshold) & ~out
     out[unsure] = brute_point_distances(segments, xs[unsure], ys[unsure]) >= threshold

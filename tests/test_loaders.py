@@ -10,16 +10,7 @@ from rotornav import World
 from rotornav.io.map_server import MapFileError, read_map, write_map
 from rotornav.world import load, walls_from_occupancy, write_world_map
 from rotornav.world.movingai import read_movingai
-
-
-def sample_points(segments, step):
-    """Points every ``step`` along each segment."""
-    pts = []
-    for x0, y0, x1, y1 in segments:
-        n = max(2, int(math.hypot(x1 - x0, y1 - y0) / step) + 1)
-        s = np.linspace(0, 1, n)
-        pts.append(np.column_stack((x0 + s * (x1 - x0), y0 + s * (y1 - y0))))
-    return np.vstack(pts)
+from conftest import sample_points
 
 
 def random_occupancy(seed, shape=(37, 53), p=0.3):
